@@ -1,0 +1,1 @@
+"""Data package: the MJCF scene files (shipped as ``primitives.scenes``)."""

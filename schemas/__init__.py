@@ -1,0 +1,1 @@
+"""Data package: the published JSON Schema files (shipped as ``primitives.schemas``)."""
