@@ -1,0 +1,1 @@
+"""Behaviour-tree nodes, idioms and tree builders."""

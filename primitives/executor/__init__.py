@@ -1,0 +1,1 @@
+"""MuJoCo + mink executor that performs motion primitives on both arms."""
