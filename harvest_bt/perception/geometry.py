@@ -1,0 +1,86 @@
+"""Pixel to world by the pinhole model with the depth image (the paper's Eq. 6).
+
+p_cam = d * K^-1 [u, v, 1]^T, p_world = T_world_cam p_cam, with d the median of the
+valid (non-zero) depths in a small window around the pixel, optionally restricted to
+pixels of a mask (so a leaf point takes the leaf's depth, not the background's).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from harvest_bt.perception.errors import PerceptionError
+from harvest_bt.perception.observation import Observation
+
+
+def window_depth(
+    depth: NDArray[np.float32],
+    u: float,
+    v: float,
+    half: int = 2,
+    mask: NDArray[np.bool_] | None = None,
+    max_half: int = 8,
+) -> float:
+    """Median valid depth around a pixel in [m].
+
+    The window grows from ``half`` up to ``max_half`` until it holds a valid depth.
+
+    Args:
+        depth: Depth image in [m], 0 where invalid.
+        u: Column in [px].
+        v: Row in [px].
+        half: Initial half size of the window in [px].
+        mask: If given, only depths under the mask count.
+        max_half: Largest half size tried in [px].
+
+    Raises:
+        PerceptionError: No valid depth within the largest window.
+    """
+    h, w = depth.shape
+    ui, vi = int(round(u)), int(round(v))
+    if not (0 <= ui < w and 0 <= vi < h):
+        raise PerceptionError("geometry", "depth", f"pixel ({u:.1f}, {v:.1f}) outside {w}x{h}")
+    r = max(0, half)
+    while True:
+        sl = (slice(max(0, vi - r), vi + r + 1), slice(max(0, ui - r), ui + r + 1))
+        d = depth[sl]
+        ok = np.isfinite(d) & (d > 0)
+        if mask is not None:
+            ok &= mask[sl]
+        if ok.any():
+            return float(np.median(d[ok]))
+        if r >= max_half:
+            raise PerceptionError(
+                "geometry", "depth", f"no valid depth within {r} px of ({u:.1f}, {v:.1f})"
+            )
+        r = min(max_half, max(1, 2 * r))
+
+
+def backproject(
+    obs: Observation,
+    u: float,
+    v: float,
+    half: int = 2,
+    mask: NDArray[np.bool_] | None = None,
+    extra_depth: float = 0.0,
+) -> NDArray[np.float64]:
+    """World point of a pixel (Eq. 6), depth from a median window.
+
+    Args:
+        obs: The frame.
+        u: Column in [px].
+        v: Row in [px].
+        half: Half size of the depth window in [px].
+        mask: Restrict depth samples to this mask.
+        extra_depth: Added to the measured depth in [m] (e.g. a radius, to go from a
+            surface to an axis).
+    """
+    d = window_depth(obs.depth, u, v, half, mask) + extra_depth
+    return obs.pixel_to_world(u, v, d)
+
+
+def px_per_m(obs: Observation, depth: float) -> float:
+    """Image scale at a depth in [px/m] (mean of fx and fy)."""
+    k = obs.intrinsics
+    return 0.5 * (k.fx + k.fy) / max(depth, 1e-6)

@@ -1,0 +1,127 @@
+"""Colour segmentation in HSV, morphology and connected components.
+
+Hues are on OpenCV's 0-180 scale (degrees / 2). The leaf rule is the paper's: hue 35
+to 85 degrees (17 to 42), S > 40, V > 40.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+Mask = NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class HueBand:
+    """An HSV band; hue may wrap (lo > hi means hue >= lo or hue <= hi).
+
+    Attributes:
+        hue_lo: Lowest hue, OpenCV scale 0-180.
+        hue_hi: Highest hue, OpenCV scale 0-180.
+        s_min: Saturation must exceed this (0-255).
+        v_min: Value must exceed this (0-255).
+        s_max: Saturation must not exceed this (0-255).
+        v_max: Value must not exceed this (0-255).
+    """
+
+    hue_lo: int
+    hue_hi: int
+    s_min: int = 40
+    v_min: int = 40
+    s_max: int = 255
+    v_max: int = 255
+
+    def __post_init__(self) -> None:
+        for name in ("hue_lo", "hue_hi"):
+            value = getattr(self, name)
+            if not 0 <= value <= 180:
+                raise ValueError(f"HueBand.{name} must be in [0, 180] (OpenCV scale), got {value}")
+
+    def mask(self, hsv: NDArray[np.uint8]) -> Mask:
+        """Pixels of an HSV image inside the band."""
+        h, s, v = hsv[..., 0], hsv[..., 1], hsv[..., 2]
+        if self.hue_lo <= self.hue_hi:
+            hue_ok = (h >= self.hue_lo) & (h <= self.hue_hi)
+        else:
+            hue_ok = (h >= self.hue_lo) | (h <= self.hue_hi)
+        return hue_ok & (s > self.s_min) & (s <= self.s_max) & (v > self.v_min) & (v <= self.v_max)
+
+    def to_json(self) -> dict[str, int]:
+        """The band as a dict."""
+        return {
+            "hue_lo": self.hue_lo,
+            "hue_hi": self.hue_hi,
+            "s_min": self.s_min,
+            "v_min": self.v_min,
+            "s_max": self.s_max,
+            "v_max": self.v_max,
+        }
+
+
+LEAF_BAND = HueBand(17, 42, 40, 40)
+"""The paper's leaf rule: hue 35-85 deg, S > 40, V > 40."""
+
+RED_BAND = HueBand(172, 8, 90, 50)
+"""Ripe fruit: red, strongly saturated."""
+
+
+def to_hsv(rgb: NDArray[np.uint8]) -> NDArray[np.uint8]:
+    """RGB uint8 image to HSV (OpenCV scale)."""
+    return cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)
+
+
+def refine(mask: Mask, open_px: int = 3, close_px: int = 5) -> Mask:
+    """Opening (drops speckle) then closing (fills small holes) with ellipses.
+
+    Args:
+        mask: Boolean mask.
+        open_px: Diameter of the opening kernel in [px]; 0 or 1 skips it.
+        close_px: Diameter of the closing kernel in [px]; 0 or 1 skips it.
+    """
+    m = mask.astype(np.uint8)
+    if open_px > 1:
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (open_px, open_px))
+        m = cv2.morphologyEx(m, cv2.MORPH_OPEN, k)
+    if close_px > 1:
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (close_px, close_px))
+        m = cv2.morphologyEx(m, cv2.MORPH_CLOSE, k)
+    return m.astype(bool)
+
+
+@dataclass(frozen=True)
+class Blob:
+    """One connected component of a mask.
+
+    Attributes:
+        label: Label in the label image.
+        area: Pixel count.
+        box: (u0, v0, u1, v1) in [px], exclusive upper bounds.
+        centroid: (u, v) in [px].
+    """
+
+    label: int
+    area: int
+    box: tuple[int, int, int, int]
+    centroid: tuple[float, float]
+
+
+def components(mask: Mask, min_area: int = 1) -> tuple[NDArray[np.int32], list[Blob]]:
+    """8-connected components of a mask, those with at least ``min_area`` pixels.
+
+    Returns:
+        The label image (0 = background) and the kept blobs, largest first.
+    """
+    n, labels, stats, cents = cv2.connectedComponentsWithStats(mask.astype(np.uint8), 8)
+    blobs = []
+    for i in range(1, n):
+        x, y, w, h, area = (int(s) for s in stats[i])
+        if area >= min_area:
+            blobs.append(
+                Blob(i, area, (x, y, x + w, y + h), (float(cents[i][0]), float(cents[i][1])))
+            )
+    blobs.sort(key=lambda b: -b.area)
+    return labels, blobs
