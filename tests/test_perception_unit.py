@@ -1,0 +1,224 @@
+"""Unit tests of the perception pieces on synthetic images drawn with OpenCV."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+import harvest_bt.perception as perception
+from harvest_bt.perception import (
+    ColorPerceiver,
+    Intrinsics,
+    Observation,
+    OcclusionAnswer,
+    Perceiver,
+    PerceptionError,
+    TrussRef,
+    backproject,
+    leaf_grasp_score,
+    window_depth,
+)
+from harvest_bt.perception.segmentation import LEAF_BAND, RED_BAND, HueBand, components, refine
+
+W, H = 640, 480
+K = Intrinsics(fx=460.0, fy=460.0, cx=320.0, cy=240.0, width=W, height=H)
+
+
+def hsv_rgb(h: int, s: int, v: int) -> tuple[int, int, int]:
+    px = cv2.cvtColor(np.uint8([[[h, s, v]]]), cv2.COLOR_HSV2RGB)[0, 0]
+    return tuple(int(x) for x in px)
+
+
+RED = hsv_rgb(178, 220, 200)
+LEAF = hsv_rgb(30, 170, 150)
+STEM = hsv_rgb(55, 150, 90)
+BG = (70, 60, 50)
+
+
+def scene(leaf_depth: float | None = 0.5, peduncle: bool = True) -> Observation:
+    """Two trusses at 0.6 m; a peduncle line above truss 0; a leaf over its peduncle."""
+    rgb = np.zeros((H, W, 3), np.uint8)
+    rgb[:] = BG
+    depth = np.full((H, W), 1.5, np.float32)
+    for cx, cy in [(300, 300), (330, 300), (315, 325), (345, 325)]:
+        cv2.circle(rgb, (cx, cy), 14, RED, -1)
+        cv2.circle(depth, (cx, cy), 14, 0.6, -1)
+    for cx, cy in [(520, 250), (548, 250)]:
+        cv2.circle(rgb, (cx, cy), 14, RED, -1)
+        cv2.circle(depth, (cx, cy), 14, 0.6, -1)
+    if peduncle:
+        cv2.line(rgb, (322, 286), (322, 250), STEM, 4)
+        cv2.line(depth, (322, 286), (322, 250), 0.6, 4)
+    if leaf_depth is not None:
+        cv2.ellipse(rgb, (322, 262), (60, 22), 0, 0, 360, LEAF, -1)
+        cv2.ellipse(depth, (322, 262), (60, 22), 0, 0, 360, leaf_depth, -1)
+    return Observation(rgb, depth, K, np.eye(4), 0.0)
+
+
+# -- segmentation -----------------------------------------------------------------
+
+
+def test_hue_band_wraps_and_validates():
+    hsv = np.uint8([[[2, 200, 200], [175, 200, 200], [90, 200, 200], [2, 10, 200]]])
+    assert RED_BAND.mask(hsv).tolist() == [[True, True, False, False]]
+    assert LEAF_BAND.mask(
+        np.uint8([[[17, 41, 41], [42, 41, 41], [43, 41, 41], [30, 40, 41]]])
+    ).tolist() == [[True, True, False, False]]
+    with pytest.raises(ValueError, match=r"\[0, 180\]"):
+        HueBand(0, 200)
+
+
+def test_refine_drops_speckle_and_components_sort_by_area():
+    m = np.zeros((50, 50), bool)
+    m[5:15, 5:15] = True
+    m[30:45, 30:45] = True
+    m[25, 2] = True
+    r = refine(m, 3, 3)
+    assert not r[25, 2] and r[10, 10]
+    _, blobs = components(r, 5)
+    assert [b.area for b in blobs] == sorted((b.area for b in blobs), reverse=True)
+    assert blobs[0].box == (30, 30, 45, 45)
+
+
+# -- geometry ---------------------------------------------------------------------
+
+
+def test_window_depth_ignores_invalid_and_grows():
+    d = np.zeros((20, 20), np.float32)
+    d[10, 14] = 0.7
+    assert window_depth(d, 10, 10, 1) == pytest.approx(0.7)
+    d[9:12, 9:12] = [[0.5, 0.6, 0.0], [0.0, 0.55, 0.0], [9.0, 0.0, 0.0]]
+    assert window_depth(d, 10, 10, 1) == pytest.approx(0.575)
+    with pytest.raises(PerceptionError, match="no valid depth"):
+        window_depth(np.zeros((30, 30), np.float32), 15, 15, 1, max_half=4)
+    with pytest.raises(PerceptionError, match="outside"):
+        window_depth(d, 25, 3)
+
+
+def test_backproject_pinhole_and_pose():
+    depth = np.full((H, W), 0.8, np.float32)
+    pose = np.eye(4)
+    pose[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]  # camera looking along world +x
+    pose[:3, 3] = [0.1, 0.2, 1.3]
+    obs = Observation(np.zeros((H, W, 3), np.uint8), depth, K, pose)
+    np.testing.assert_allclose(backproject(obs, 320, 240), [0.9, 0.2, 1.3], atol=1e-9)
+    p = backproject(obs, 320 + 46, 240 - 23)  # 0.1 m right, 0.05 m up at 0.8 m
+    np.testing.assert_allclose(p, [0.9, 0.2 - 0.08, 1.3 + 0.04], atol=1e-9)
+    u, v, d = obs.world_to_pixel(p)
+    assert (u, v, d) == pytest.approx((366, 217, 0.8))
+
+
+# -- Eq. 4 ------------------------------------------------------------------------
+
+
+def test_grasp_score_prefers_inside_near_hidden_region():
+    m = np.zeros((100, 200), bool)
+    cv2.ellipse(m.view(np.uint8), (100, 50), (80, 25), 0, 0, 360, 1, -1)
+    gs = leaf_grasp_score(m, (150, 50), 5, attachment=(25, 50))
+    u, v = gs.pixel
+    assert m[v, u] and u > 100 and gs.room_px >= 3
+    gs2 = leaf_grasp_score(m, (50, 50), 5, attachment=None)
+    assert gs2.pixel[0] < 100
+    with pytest.raises(ValueError, match="empty"):
+        leaf_grasp_score(np.zeros((5, 5), bool), (1, 1), 1, None)
+
+
+# -- answers ----------------------------------------------------------------------
+
+
+def test_answers_are_frozen_and_json():
+    a = OcclusionAnswer(
+        occluded=True,
+        ratio=np.float32(0.5),
+        latency_ms=1.0,
+        evidence={"box": (1, 2, 3, 4)},
+        images={"m": np.zeros((3, 3), bool)},
+    )
+    j = a.to_json()
+    assert j == {
+        "latency_ms": 1.0,
+        "evidence": {"box": [1, 2, 3, 4]},
+        "occluded": True,
+        "ratio": 0.5,
+    }
+    json.dumps(j)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        a.ratio = 0.1  # type: ignore[misc]
+
+
+def test_public_api_imports():
+    for name in perception.__all__:
+        assert getattr(perception, name) is not None
+
+
+# -- colour perceiver on a synthetic frame ------------------------------------------
+
+
+def test_protocol():
+    assert isinstance(ColorPerceiver(), Perceiver)
+
+
+def test_find_trusses_groups_touching_fruit():
+    a = ColorPerceiver().find_trusses(scene())
+    assert [t.id for t in a.trusses] == ["truss0", "truss1"]
+    t0, t1 = a.trusses
+    assert t0.box[0] <= 286 and t0.box[2] >= 359 and a.evidence["groups"][0]["blobs"] >= 1
+    assert t0.position[2] == pytest.approx(0.6 + 0.027, abs=0.003)
+    assert a.latency_ms > 0
+    json.dumps(a.to_json())
+
+
+def test_occlusion_uses_depth_ordering():
+    p = ColorPerceiver()
+    t = p.find_trusses(scene()).trusses[0]
+    front = p.occlusion(scene(leaf_depth=0.5), t)
+    assert front.occluded and front.ratio > 0.5
+    behind = p.occlusion(scene(leaf_depth=0.9), t)
+    assert not behind.occluded and behind.ratio == 0.0
+    assert behind.evidence["leaf_px_in_region"] > 0
+    clear = p.occlusion(scene(leaf_depth=None), t)
+    assert not clear.occluded and clear.evidence["leaf_px_in_region"] == 0
+    json.dumps(front.to_json())
+
+
+def test_leaf_grasp_point_on_leaf():
+    p = ColorPerceiver()
+    obs = scene()
+    t = p.find_trusses(obs).trusses[0]
+    a = p.leaf_grasp_point(obs, t)
+    u, v = (int(x) for x in a.pixel)
+    assert tuple(obs.rgb[v, u]) == LEAF
+    assert a.point[2] == pytest.approx(0.5, abs=1e-6)
+    with pytest.raises(PerceptionError, match="no leaf in front"):
+        p.leaf_grasp_point(scene(leaf_depth=None), t)
+
+
+def test_cut_point_on_peduncle_and_fallback():
+    p = ColorPerceiver()
+    obs = scene(leaf_depth=None)
+    t = p.find_trusses(obs).trusses[0]
+    a = p.cut_point(obs, t)
+    assert a.source == "peduncle"
+    assert abs(a.pixel[0] - 322) <= 1.5 and 250 <= a.pixel[1] <= 286
+    assert a.axis is not None and abs(a.axis[1]) > 0.99  # vertical in the image: camera y
+    b = p.cut_point(scene(leaf_depth=None, peduncle=False), t)
+    assert b.source == "fallback_offset"
+
+
+def test_unknown_truss_raises_with_reason():
+    p = ColorPerceiver()
+    obs = scene()
+    ghost = TrussRef("ghost", (0, 0, 20, 20), (5.0, 5.0, 5.0))
+    with pytest.raises(PerceptionError, match="no red fruit of truss 'ghost'"):
+        p.occlusion(obs, ghost)
+
+
+def test_bad_images_raise():
+    obs = scene()
+    bad = Observation(obs.rgb[..., 0], obs.depth, K, np.eye(4))
+    with pytest.raises(PerceptionError, match="uint8 HxWx3"):
+        ColorPerceiver().find_trusses(bad)
