@@ -1,0 +1,338 @@
+"""Differential IK for both arms with mink: one QP per control period.
+
+The QP (solver ``daqp``) has a :class:`mink.FrameTask` per tool site (``left/tcp``,
+``right/tcp``), a low-cost :class:`mink.PostureTask` towards the ``home`` keyframe,
+and the limits :class:`mink.ConfigurationLimit`, :class:`mink.VelocityLimit` (the
+model's joint speed limits) and :class:`mink.CollisionAvoidanceLimit` between the two
+arms and between each arm and the rigid plant and greenhouse parts (stems, trellis,
+bin; leaves are soft and may be touched). Every dof that is not an arm joint of an
+arm being driven this period (rail, waist, fingers, claws, blade, leaf hinges, truss
+joints, and an idle arm) is frozen with a :class:`mink.DofFreezingTask` equality
+constraint, so the IK never moves a passive body or an arm that holds still.
+
+The collision limit bounds the approach velocity of each geom pair by
+``gain * (d - d_min) / dt``. At the 100 Hz control rate its default gain (0.85) lets
+the arms close to a few mm when 20 mm is asked, because the tool moves up to 10 mm per
+period and the position actuators lag the command; :data:`COLLISION_GAIN` was measured
+(see ``tests/test_executor_ik.py``) to hold :data:`MIN_DISTANCE_M`.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import mink
+import mujoco
+import numpy as np
+
+from primitives.exceptions import HarvestBTError
+
+#: Arm joint names (without the ``left/`` / ``right/`` prefix), base to tool.
+ARM_JOINTS: tuple[str, ...] = (
+    "shoulder_pan",
+    "shoulder_lift",
+    "elbow",
+    "wrist_1",
+    "wrist_2",
+    "wrist_3",
+)
+ARMS: tuple[str, ...] = ("left", "right")
+
+#: Minimum distance the IK keeps between the arms and from rigid parts [m].
+MIN_DISTANCE_M: float = 0.02
+#: Distance below which a geom pair enters the collision limit [m].
+DETECTION_DISTANCE_M: float = 0.10
+#: Gain of the collision-avoidance limit at the 100 Hz control rate (measured).
+COLLISION_GAIN: float = 0.05
+#: Cost of the tool position error [1/m] and orientation error [1/rad].
+POSITION_COST: float = 1.0
+ORIENTATION_COST: float = 0.5
+#: Cost of the posture regulariser (towards the home keyframe).
+POSTURE_COST: float = 1e-3
+#: Levenberg-Marquardt damping of the frame tasks (calms stretched arms).
+FRAME_LM_DAMPING: float = 1e-3
+#: Names of the rigid non-robot parts the arms keep away from.
+RIGID_PARTS: tuple[str, ...] = ("trellis", "bin")
+SOLVER = "daqp"
+
+
+class IKError(HarvestBTError):
+    """The IK could not be set up for this model (missing names, bad limits)."""
+
+
+@dataclass(frozen=True)
+class ArmIndex:
+    """Indices of one arm's joints and parts in the model.
+
+    Attributes:
+        arm: ``left`` or ``right``.
+        joints: Joint ids, base to tool.
+        qadr: qpos addresses of the joints.
+        dofadr: dof (qvel) addresses of the joints.
+        actuators: Position-actuator ids, in joint order.
+        site: Id of the tool site ``{arm}/tcp``.
+        geoms: Collision geom ids of the arm (bodies named ``{arm}/...``).
+        lower: Joint lower limits [rad].
+        upper: Joint upper limits [rad].
+    """
+
+    arm: str
+    joints: np.ndarray
+    qadr: np.ndarray
+    dofadr: np.ndarray
+    actuators: np.ndarray
+    site: int
+    geoms: tuple[int, ...]
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+def _name(model: mujoco.MjModel, kind: mujoco.mjtObj, i: int) -> str:
+    return mujoco.mj_id2name(model, kind, i) or ""
+
+
+def _require(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
+    i = mujoco.mj_name2id(model, kind, name)
+    if i < 0:
+        n = {
+            mujoco.mjtObj.mjOBJ_JOINT: model.njnt,
+            mujoco.mjtObj.mjOBJ_ACTUATOR: model.nu,
+            mujoco.mjtObj.mjOBJ_SITE: model.nsite,
+        }.get(kind, 0)
+        available = [_name(model, kind, j) for j in range(n)]
+        raise IKError(f"{kind.name[6:].lower()} '{name}' does not exist. Available: {available}")
+    return i
+
+
+def _is_collision_geom(model: mujoco.MjModel, g: int) -> bool:
+    return bool(model.geom_contype[g] or model.geom_conaffinity[g])
+
+
+def _arm_of_body(model: mujoco.MjModel, body: int) -> str | None:
+    while body > 0:
+        n = _name(model, mujoco.mjtObj.mjOBJ_BODY, body)
+        for arm in ARMS:
+            if n.startswith(arm + "/"):
+                return arm
+        body = int(model.body_parentid[body])
+    return None
+
+
+def arm_index(model: mujoco.MjModel, arm: str) -> ArmIndex:
+    """Look up one arm's joints, actuators, tool site and collision geoms.
+
+    Args:
+        model: The MuJoCo model (robot names as in ``docs/contracts.md``).
+        arm: ``left`` or ``right``.
+
+    Raises:
+        IKError: When a name is missing, listing the available ones.
+    """
+    if arm not in ARMS:
+        raise IKError(f"arm '{arm}' is not one of {list(ARMS)}")
+    jt = mujoco.mjtObj.mjOBJ_JOINT
+    joints = np.array([_require(model, jt, f"{arm}/{j}") for j in ARM_JOINTS])
+    acts = np.array(
+        [_require(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{arm}/{j}") for j in ARM_JOINTS]
+    )
+    site = _require(model, mujoco.mjtObj.mjOBJ_SITE, f"{arm}/tcp")
+    geoms = tuple(
+        g
+        for g in range(model.ngeom)
+        if _is_collision_geom(model, g) and _arm_of_body(model, int(model.geom_bodyid[g])) == arm
+    )
+    rng = model.jnt_range[joints]
+    return ArmIndex(
+        arm=arm,
+        joints=joints,
+        qadr=model.jnt_qposadr[joints].copy(),
+        dofadr=model.jnt_dofadr[joints].copy(),
+        actuators=acts,
+        site=site,
+        geoms=geoms,
+        lower=rng[:, 0].copy(),
+        upper=rng[:, 1].copy(),
+    )
+
+
+def rigid_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
+    """Collision geoms of the rigid plant and greenhouse parts.
+
+    Stems (geoms of bodies ``plant{i}/stem``) and the parts named in
+    :data:`RIGID_PARTS` (geom or body name starting with it). Leaves, trusses and
+    fruit are not rigid; the floor is not included (the arms work far above it).
+    """
+    out = []
+    for g in range(model.ngeom):
+        if not _is_collision_geom(model, g):
+            continue
+        gname = _name(model, mujoco.mjtObj.mjOBJ_GEOM, g)
+        bname = _name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g]))
+        if bname.endswith("/stem") and bname.startswith("plant"):
+            out.append(g)
+        elif any(gname.startswith(p) or bname.startswith(p) for p in RIGID_PARTS):
+            out.append(g)
+    return tuple(out)
+
+
+def collision_pairs(model: mujoco.MjModel, arms: Mapping[str, ArmIndex]) -> list[tuple[int, int]]:
+    """Geom id pairs the collision limit watches: arm-arm and arm-rigid.
+
+    Unlike mink's own filter, which drops pairs whose bodies are parent and child of
+    one another in the weld tree (it drops an arm's first link against anything
+    welded to the world) and pairs that fail the contype/conaffinity test, this keeps
+    every pair between geoms on different welds: the limit is a safety margin, not
+    a contact model.
+    """
+    left, right = arms["left"].geoms, arms["right"].geoms
+    rigid = rigid_geoms(model)
+    pairs: set[tuple[int, int]] = set()
+    for a, b in itertools.chain(
+        itertools.product(left, right),
+        itertools.product(left, rigid),
+        itertools.product(right, rigid),
+    ):
+        wa = model.body_weldid[model.geom_bodyid[a]]
+        wb = model.body_weldid[model.geom_bodyid[b]]
+        if wa != wb:
+            pairs.add((min(a, b), max(a, b)))
+    return sorted(pairs)
+
+
+def make_collision_limit(
+    model: mujoco.MjModel,
+    pairs: Sequence[tuple[int, int]],
+    gain: float,
+    min_distance: float,
+    detection_distance: float,
+) -> mink.CollisionAvoidanceLimit:
+    """A mink collision limit over exactly ``pairs`` (bypassing its own filter)."""
+    if not pairs:
+        raise IKError("no geom pairs for the collision limit: no arm or rigid-part geoms")
+    limit = mink.CollisionAvoidanceLimit(
+        model,
+        geom_pairs=[],
+        gain=gain,
+        minimum_distance_from_collisions=min_distance,
+        collision_detection_distance=detection_distance,
+    )
+    limit.geom_id_pairs = [tuple(p) for p in pairs]
+    limit.max_num_contacts = len(limit.geom_id_pairs)
+    limit._init_broadphase(model)  # noqa: SLF001 - rebuild for the pairs set above
+    return limit
+
+
+class DualArmIK:
+    """One differential-IK solve per control period for the arms being driven.
+
+    Args:
+        model: The MuJoCo model.
+        control_dt: Control period in [s].
+        joint_speed_limits: Per joint name, the largest joint speed [rad/s]; every
+            arm joint must have one.
+        min_distance: Minimum distance kept between arms and from rigid parts [m].
+        collision_gain: Gain of the collision-avoidance limit in (0, 1].
+        detection_distance: Distance at which a geom pair enters the limit [m].
+        posture: Posture target (full qpos), e.g. the home keyframe.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        control_dt: float,
+        joint_speed_limits: Mapping[str, float],
+        min_distance: float = MIN_DISTANCE_M,
+        collision_gain: float = COLLISION_GAIN,
+        detection_distance: float = DETECTION_DISTANCE_M,
+        posture: np.ndarray | None = None,
+    ) -> None:
+        if not control_dt > 0:
+            raise IKError(f"control_dt must be > 0 [s], got {control_dt}")
+        if not 0 < collision_gain <= 1:
+            raise IKError(f"collision_gain must be in (0, 1], got {collision_gain}")
+        self.model = model
+        self.dt = float(control_dt)
+        self.arms = {arm: arm_index(model, arm) for arm in ARMS}
+        arm_joint_names = [f"{a}/{j}" for a in ARMS for j in ARM_JOINTS]
+        missing = [n for n in arm_joint_names if n not in joint_speed_limits]
+        if missing:
+            raise IKError(f"no joint speed limit for {missing}")
+        self.configuration = mink.Configuration(model)
+        self.frame_tasks = {
+            arm: mink.FrameTask(
+                frame_name=f"{arm}/tcp",
+                frame_type="site",
+                position_cost=POSITION_COST,
+                orientation_cost=ORIENTATION_COST,
+                lm_damping=FRAME_LM_DAMPING,
+            )
+            for arm in ARMS
+        }
+        self.posture_task = mink.PostureTask(model, cost=POSTURE_COST)
+        self.posture_task.set_target(model.qpos0 if posture is None else posture)
+        self.pairs = collision_pairs(model, self.arms)
+        self.collision_limit = make_collision_limit(
+            model, self.pairs, collision_gain, min_distance, detection_distance
+        )
+        self.limits: list[mink.Limit] = [
+            mink.ConfigurationLimit(model),
+            mink.VelocityLimit(model, {n: joint_speed_limits[n] for n in arm_joint_names}),
+            self.collision_limit,
+        ]
+        self.min_distance = float(min_distance)
+        self._freeze: dict[frozenset[str], mink.DofFreezingTask] = {}
+        self.last_solve_s = 0.0
+
+    def _freezer(self, active: frozenset[str]) -> mink.DofFreezingTask:
+        task = self._freeze.get(active)
+        if task is None:
+            free = set()
+            for arm in active:
+                free.update(int(d) for d in self.arms[arm].dofadr)
+            frozen = [d for d in range(self.model.nv) if d not in free]
+            task = mink.DofFreezingTask(self.model, dof_indices=frozen)
+            self._freeze[active] = task
+        return task
+
+    def solve(
+        self,
+        q: np.ndarray,
+        targets: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    ) -> np.ndarray:
+        """Joint velocity [rad/s or m/s per dof, shape (nv,)] towards the targets.
+
+        Args:
+            q: Configuration to linearise about (full qpos; the arm joints hold the
+                commanded positions).
+            targets: Per driven arm, the tool target ``(position [m], quat wxyz)``.
+                Arms not named are frozen.
+        """
+        cfg = self.configuration
+        cfg.update(q)
+        tasks: list[mink.Task] = [self.posture_task]
+        for arm, (pos, quat) in targets.items():
+            task = self.frame_tasks[arm]
+            task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3(np.asarray(quat)), pos))
+            tasks.append(task)
+        constraints = [self._freezer(frozenset(targets))]
+        try:
+            return mink.solve_ik(
+                cfg,
+                tasks,
+                self.dt,
+                SOLVER,
+                damping=1e-6,
+                limits=self.limits,
+                constraints=constraints,
+            )
+        except mink.NoSolutionFound:
+            return np.zeros(self.model.nv)
+
+    def distances(self, data: mujoco.MjData, cutoff: float = 0.5) -> np.ndarray:
+        """Signed distance of every watched pair in ``data`` [m] (capped at ``cutoff``)."""
+        fromto = np.empty(6)
+        return np.array(
+            [mujoco.mj_geomDistance(self.model, data, a, b, cutoff, fromto) for a, b in self.pairs]
+        )
