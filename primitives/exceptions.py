@@ -18,6 +18,18 @@ class HarvestBTError(Exception):
     """Base class of every error raised by harvest-bt on purpose."""
 
 
+class RecordingError(HarvestBTError):
+    """A recording could not be made or read (bad entity name, arm, image, file).
+
+    Attributes:
+        where: What was being recorded or read (an entity path, a file).
+    """
+
+    def __init__(self, message: str, where: str = "") -> None:
+        super().__init__(message)
+        self.where = where
+
+
 class InvalidPrimitiveError(HarvestBTError):
     """A primitive (a dict or JSON object) is not valid.
 
