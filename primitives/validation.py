@@ -103,6 +103,8 @@ def _reason(err: dict[str, Any], model: type[BaseModel] | None) -> str:
         if kind == "float_type" and isinstance(value, str):
             extra = " (numbers are not quoted)"
         return f"{_show(value)} is not {_TYPE_NAMES[kind]}{extra}"
+    if kind == "string_unicode":
+        return f"{_show(value)} is not valid Unicode text (it holds a lone surrogate)"
     if kind == "finite_number":
         return f"{_show(value)} is not a finite number (it overflows a 64-bit float)"
     if kind == "less_than_equal":

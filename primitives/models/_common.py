@@ -45,7 +45,11 @@ OffsetComponent = Annotated[
     Strict(),
     Field(ge=-MAX_LIFT_OFFSET_M, le=MAX_LIFT_OFFSET_M, allow_inf_nan=False),
 ]
-UnitComponent = Annotated[float, Strict(), Field(ge=-1.0, le=1.0, allow_inf_nan=False)]
+UnitComponent = Annotated[
+    float,
+    Strict(),
+    Field(ge=-1.0 - QUATERNION_NORM_TOL, le=1.0 + QUATERNION_NORM_TOL, allow_inf_nan=False),
+]
 DirectionComponent = Annotated[float, Strict(), Field(ge=-1e3, le=1e3, allow_inf_nan=False)]
 
 #: Pattern of a primitive's ``id``.
