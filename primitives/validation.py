@@ -298,7 +298,8 @@ def check_semantics(
     checked when that position is unknown, e.g. first in the file or after ``home``).
 
     Args:
-        primitives: Validated primitives, or a command file.
+        primitives: Primitives (models, or dicts that are validated first), or a
+            command file.
         profile: The robot's limits.
         base_offset: Rail position of the base along world y [m]; ``base``-frame
             positions are checked against the unshifted box.
@@ -307,12 +308,15 @@ def check_semantics(
 
     Returns:
         The issues found, in file order (empty when all is well).
+
+    Raises:
+        InvalidPrimitiveError: A dict in ``primitives`` is not a valid primitive.
     """
     if isinstance(primitives, CommandFile):
         items: Sequence[Primitive] = primitives.primitives
         default_paths = primitive_paths("envelope", len(items))
     else:
-        items = primitives
+        items = [parse_primitive(p) for p in primitives]
         default_paths = primitive_paths("array", len(items))
     where = list(paths) if paths is not None else default_paths
     if len(where) != len(items):

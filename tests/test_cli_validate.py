@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import io
 import json
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import jsonschema
@@ -513,3 +515,12 @@ def test_installed_command_runs(tmp_path):
         f"{bad}: primitives/3/grip_width: 0.2 is greater than the maximum of 0.08",
     ]
     assert "Traceback" not in done.stderr
+
+
+def test_stdin(monkeypatch, capsys):
+    stdin = io.TextIOWrapper(io.BytesIO(_j([PAPER, PAPER])))
+    monkeypatch.setattr(sys, "stdin", stdin)
+    assert _run(capsys, "-") == (0, ["<stdin>: ok (2 primitives)"])
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"[")))
+    rc, lines = _run(capsys, "-")
+    assert rc == 2 and lines[0].startswith("<stdin>: line 1 column 2: invalid JSON")

@@ -73,7 +73,10 @@ def check_file(
 ) -> tuple[int, list[str]]:
     """Validate one file; returns its exit code and the lines to print."""
     try:
-        data = decode_json(sys.stdin.buffer.read(), "<stdin>") if name == "-" else read_json(name)
+        if name == "-":
+            data = decode_json(sys.stdin.buffer.read(MAX_FILE_BYTES + 1), "<stdin>")
+        else:
+            data = read_json(name)
     except CommandFileError as err:
         return err.exit_code, err.lines()
     source = "<stdin>" if name == "-" else name
