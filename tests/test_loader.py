@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import jsonschema
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -19,7 +20,12 @@ from primitives import (
     validate_data,
 )
 from primitives.loader import MAX_DEPTH, MAX_FILE_BYTES
+from primitives.resources import schema_path
 from primitives.validation import primitive_paths, shape_of
+
+_COMMAND_FILE_VALIDATOR = jsonschema.Draft202012Validator(
+    json.loads(schema_path("command_file.schema.json").read_text())
+)
 
 PAPER = {"arm": "right", "action": "grasp", "target": [0.42, -0.10, 1.15], "grip_width": 0.03}
 
@@ -114,6 +120,44 @@ near_files = (
 )
 
 
+_TEMPLATES = [
+    {"arm": "left", "action": "move", "target": [0.5, 0.1, 1.0], "orientation": [1, 0, 0, 0]},
+    {"arm": "right", "action": "move", "target": [0.5, 0.1, 1.0], "approach": [1, 0, 0]},
+    PAPER,
+    {"arm": "right", "action": "grasp", "target": [0.4, 0, 1], "grip_width": 0, "force": 3},
+    {"arm": "right", "action": "lift", "offset": [0, 0, 0.1]},
+    {"arm": "left", "action": "lift", "target": [0.4, 0.2, 1.0], "speed": 0.5},
+    {"arm": "right", "action": "release", "grip_width": 0.05},
+    {"arm": "left", "action": "cut_and_grip", "target": [0.5, 0, 1], "grip_width": 0.01},
+    {"arm": "left", "action": "place", "place": "bin", "id": "p-1"},
+    {"arm": "left", "action": "home", "frame": "base", "timeout_s": 3},
+]
+
+
+@st.composite
+def mutated_primitives(draw: st.DrawFn) -> dict:
+    """A valid primitive with up to two fields changed, removed or added."""
+    primitive = dict(draw(st.sampled_from(_TEMPLATES)))
+    for _ in range(draw(st.integers(0, 2))):
+        key = draw(field_names | st.sampled_from(sorted(primitive)))
+        if key in primitive and draw(st.booleans()):
+            del primitive[key]
+        else:
+            primitive[key] = draw(field_values)
+    return primitive
+
+
+mutated_files = (
+    mutated_primitives()
+    | st.lists(mutated_primitives(), min_size=0, max_size=3)
+    | st.builds(
+        lambda items, frame: {"version": "1", "primitives": items, **frame},
+        st.lists(mutated_primitives(), min_size=0, max_size=3),
+        st.sampled_from([{}, {"frame": "base"}, {"frame": None}, {"metadata": {"a": [1]}}]),
+    )
+)
+
+
 def _validate_everything(data: bytes) -> None:
     """The whole path the CLI takes; anything but HarvestBTError fails the test."""
     profile = RobotProfile.default()
@@ -147,7 +191,7 @@ def test_random_json_values_only_raise_package_errors(value):
 
 
 @settings(max_examples=400, deadline=None)
-@given(near_files)
+@given(near_files | mutated_files)
 def test_near_valid_files_only_raise_package_errors(value):
     _validate_everything(json.dumps(value).encode())
 
@@ -162,3 +206,25 @@ def test_json_like_text_only_raises_package_errors(text):
 @given(st.integers(1, 3000))
 def test_any_depth_only_raises_package_errors(depth):
     _validate_everything(b'{"version": "1", "metadata": ' + b"[" * depth + b"]" * depth + b"}")
+
+
+_SCHEMA_GAPS = ("unit norm", "nonzero vector", "numbers must be finite")
+
+
+@settings(max_examples=1000, deadline=None)
+@given(mutated_files)
+def test_schema_and_pydantic_agree_on_validity(value):
+    """jsonschema on the published file accepts exactly what validation accepts.
+
+    The rules the schema cannot state (documented in ``primitives.schema_export``) are
+    left out: a quaternion's norm, a zero approach vector, overflow inside metadata.
+    """
+    try:
+        data = decode_json(json.dumps(value).encode())
+    except HarvestBTError:
+        return
+    command_file, issues = validate_data(data)
+    if any(gap in issue.message for gap in _SCHEMA_GAPS for issue in issues):
+        return
+    schema_ok = _COMMAND_FILE_VALIDATOR.is_valid(data)
+    assert schema_ok == (command_file is not None), issues
