@@ -1,0 +1,72 @@
+"""CutAndGrip: Q3, then the left cutter-gripper cuts the peduncle and holds the truss."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from harvest_bt.behaviours.errors import SetupError
+from harvest_bt.behaviours.perceiving import PerceivingNode
+from harvest_bt.behaviours.primitive_action import NodeFailure, PrimitiveAction
+from primitives.exceptions import HarvestBTError
+
+#: The stereo dual-arm paper's baseline: cut point = fruit centre + this offset [m].
+STEREO_CUT_OFFSET = (0.0, 0.06, 0.06)
+
+CutSource = Literal["perceiver", "offset"]
+
+
+class CutAndGrip(PrimitiveAction, PerceivingNode):
+    """Find the cut point and send ``cut_and_grip`` on the left arm.
+
+    Args:
+        name: Node name.
+        arm: The arm with the cutter-gripper (``left``).
+        owner: Branch owning the arm; :class:`Place` uses the same owner.
+        source: ``perceiver`` (Q3 on a fresh frame) or ``offset`` (the truss position
+            plus ``offset``, the stereo paper's baseline; no question asked).
+        offset: Offset from the truss centre [m] when ``source == "offset"``.
+        speed: Tool speed as a fraction of nominal, in (0, 1.25].
+    """
+
+    SERVICES = ("clock", "channel", "arms", "perceiver", "observe", "decisions")
+
+    def __init__(
+        self,
+        name: str | None = None,
+        arm: str = "left",
+        owner: str = "cut",
+        source: CutSource = "perceiver",
+        offset: tuple[float, float, float] = STEREO_CUT_OFFSET,
+        speed: float = 1.0,
+    ) -> None:
+        super().__init__(name, arm=arm, owner=owner, keep_arm=True)
+        if source not in ("perceiver", "offset"):
+            raise SetupError(f"{self.name}: source {source!r}; valid: ['perceiver', 'offset']")
+        self.source = source
+        self.offset = tuple(float(c) for c in offset)
+        self.speed = float(speed)
+
+    def plan(self) -> list[dict[str, Any]]:
+        """The cut point, then one ``cut_and_grip`` there."""
+        target = self.bb.target
+        if target is None:
+            raise NodeFailure("failed", "no target")
+        primitive: dict[str, Any] = {"arm": self.arm, "action": "cut_and_grip", "speed": self.speed}
+        if self.source == "offset":
+            point = [float(p) + o for p, o in zip(target.position, self.offset, strict=True)]
+            self.bb.cut_point = None
+        else:
+            obs = self.observe()
+            try:
+                answer = self.ask("cut_point", obs, target)
+            except HarvestBTError as exc:
+                raise NodeFailure("failed", "perception", f"{self.name}: {exc}") from exc
+            self.bb.cut_point = answer
+            point = [float(c) for c in answer.point]
+        primitive["target"] = [round(c, 5) for c in point]
+        self.bb.cut_point_estimated = tuple(primitive["target"])
+        return [primitive]
+
+    def outcome_for(self, reason: str) -> str:
+        """``dropped`` and ``missed`` are outcomes of their own; the rest ``failed``."""
+        return reason if reason in ("dropped", "missed") else "failed"

@@ -1,0 +1,133 @@
+"""Subtree builders users reuse, as ``py_trees.idioms`` does.
+
+:func:`copick_loop` is CoPickVLM's Algorithm 1 for one target: while the cut point is
+hidden and attempts remain, grasp the leaf and re-evaluate; then cut-and-grip, place
+and release the leaf. :func:`harvest_row` wraps a per-truss subtree into the whole
+job: choose targets by cost until none is left within reach, step the base, until the
+row is done, all under a reactive safety guard.
+
+The nodes share the ``/harvest`` blackboard (keys in
+:mod:`harvest_bt.behaviours.blackboard`).
+"""
+
+from __future__ import annotations
+
+import py_trees
+
+from harvest_bt.behaviours.cut_and_grip import CutAndGrip, CutSource
+from harvest_bt.behaviours.grasp_leaf import GraspLeaf
+from harvest_bt.behaviours.home import home_both
+from harvest_bt.behaviours.leaf_loop import LeafLoop
+from harvest_bt.behaviours.move_base import MoveBase
+from harvest_bt.behaviours.occlusion_check import OcclusionCheck
+from harvest_bt.behaviours.outcome import RecordOutcome
+from harvest_bt.behaviours.place import Place
+from harvest_bt.behaviours.re_evaluate import ReEvaluate
+from harvest_bt.behaviours.release_leaf import ReleaseLeaf
+from harvest_bt.behaviours.safety import SafetyGuard
+from harvest_bt.behaviours.select_target import SelectTarget
+
+Behaviour = py_trees.behaviour.Behaviour
+
+#: Default number of leaf attempts per truss.
+DEFAULT_MAX_LEAF_ATTEMPTS = 4
+
+#: Consecutive failed leaf attempts that skip a truss (the VR paper's protocol).
+MAX_FAILED_ATTEMPTS = 3
+
+
+def leaf_attempt(re_evaluate: bool = True) -> Behaviour:
+    """One leaf attempt: grasp and lift the occluding leaf, then (optionally) look again.
+
+    Without re-evaluation the attempt trusts the lift: it marks the cut point visible.
+    """
+    seq = py_trees.composites.Sequence(name="Leaf attempt", memory=True)
+    seq.add_child(GraspLeaf())
+    if re_evaluate:
+        seq.add_child(ReEvaluate())
+    else:
+        seq.add_child(
+            py_trees.behaviours.SetBlackboardVariable(
+                name="Assume clear",
+                variable_name="/harvest/occluded",
+                variable_value=False,
+                overwrite=True,
+            )
+        )
+    return seq
+
+
+def pick_and_record(pick: Behaviour) -> Behaviour:
+    """Run ``pick``; record ``harvested``, or on failure free the hand and record why."""
+    success = py_trees.composites.Sequence(name="Pick", memory=True)
+    success.add_children([pick, RecordOutcome(harvested=True)])
+    cleanup = py_trees.composites.Sequence(name="Clean up", memory=True)
+    let_go = py_trees.decorators.FailureIsSuccess(
+        name="Let go anyway", child=ReleaseLeaf(name="ReleaseLeaf (clean up)")
+    )
+    cleanup.add_children([let_go, RecordOutcome()])
+    either = py_trees.composites.Selector(name="Pick or record", memory=True)
+    either.add_children([success, cleanup])
+    return either
+
+
+def copick_loop(
+    max_leaf_attempts: int = DEFAULT_MAX_LEAF_ATTEMPTS,
+    max_failed: int = MAX_FAILED_ATTEMPTS,
+    re_evaluate: bool = True,
+    cut_source: CutSource = "perceiver",
+    name: str = "CoPick",
+) -> Behaviour:
+    """CoPickVLM for the current target: uncover, cut-and-grip, place, release the leaf.
+
+    Args:
+        max_leaf_attempts: Most leaf attempts per truss.
+        max_failed: Consecutive failed attempts that skip the truss.
+        re_evaluate: Look again after each lift (False: trust the lift).
+        cut_source: ``perceiver`` (Q3) or ``offset`` (fruit centre + fixed offset).
+        name: Name of the subtree's root.
+    """
+    seq = py_trees.composites.Sequence(name=name, memory=True)
+    seq.add_children(
+        [
+            OcclusionCheck(),
+            LeafLoop(
+                "Uncover",
+                leaf_attempt(re_evaluate),
+                max_attempts=max_leaf_attempts,
+                max_failed=max_failed,
+            ),
+            CutAndGrip(source=cut_source),
+            Place(),
+            ReleaseLeaf(),
+        ]
+    )
+    return seq
+
+
+def cut_only(cut_source: CutSource = "perceiver", name: str = "Cut only") -> Behaviour:
+    """Single-arm baseline: cut-and-grip and place, leaves left where they are."""
+    seq = py_trees.composites.Sequence(name=name, memory=True)
+    seq.add_children([OcclusionCheck(), CutAndGrip(source=cut_source), Place()])
+    return seq
+
+
+def harvest_row(
+    per_truss: Behaviour, arms: tuple[str, ...] = ("left", "right"), name: str = "Harvest row"
+) -> Behaviour:
+    """The whole row: target by target, then the next working position, under a guard.
+
+    Args:
+        per_truss: The subtree that works on ``target`` (e.g. :func:`copick_loop`).
+        arms: Arms that must reach a truss for it to be a target.
+        name: Name of the root.
+    """
+    truss = py_trees.composites.Sequence(name="Next truss", memory=True)
+    truss.add_children([SelectTarget(arms=arms), pick_and_record(per_truss)])
+    move = py_trees.composites.Sequence(name="Next position", memory=True)
+    move.add_children([home_both(), MoveBase()])
+    work = py_trees.composites.Selector(name="Work", memory=True)
+    work.add_children([truss, move])
+    root = py_trees.composites.Selector(name=name, memory=False)
+    root.add_children([SafetyGuard(), work])
+    return root

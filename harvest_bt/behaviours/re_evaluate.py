@@ -1,0 +1,81 @@
+"""ReEvaluate: render again after an action and ask Q1 again; was there progress?"""
+
+from __future__ import annotations
+
+from py_trees import common
+
+from harvest_bt.behaviours.errors import SetupError
+from harvest_bt.behaviours.perceiving import PerceivingNode
+from harvest_bt.behaviours.scene_change import image_change
+from primitives.exceptions import HarvestBTError
+
+
+class ReEvaluate(PerceivingNode):
+    """Re-render, re-ask the occlusion question, and judge the last action.
+
+    Progress means the cut point is now visible, or the occluded share fell by at
+    least ``min_ratio_drop``. If neither holds the node fails, and says whether the
+    scene changed at all (``scene unchanged``: the lift did nothing, e.g. the hand
+    closed on air) or changed without uncovering the cut point (``no gain``).
+
+    Writes ``occlusion``, ``observation`` and ``occluded``; the decision's answer gets
+    ``ratio_before``, ``image_change`` and ``progress``.
+
+    Args:
+        name: Node name.
+        min_ratio_drop: Smallest fall of the occluded share that counts as progress.
+        min_image_change: Share of changed pixels below which the scene "did not change".
+    """
+
+    def __init__(
+        self, name: str | None = None, min_ratio_drop: float = 0.05, min_image_change: float = 0.02
+    ) -> None:
+        super().__init__(name)
+        for label, value in (
+            ("min_ratio_drop", min_ratio_drop),
+            ("min_image_change", min_image_change),
+        ):
+            if not 0.0 <= value <= 1.0:
+                raise SetupError(f"{self.name}: {label} must be in [0, 1], got {value}")
+        self.min_ratio_drop = float(min_ratio_drop)
+        self.min_image_change = float(min_image_change)
+
+    def update(self) -> common.Status:
+        """Ask again and compare with the answer before the action."""
+        target = self.bb.target
+        if target is None:
+            return self.fail("failed", "no target")
+        before = self.bb.occlusion
+        before_obs = self.bb.observation
+        obs = self.observe()
+        change = 1.0
+        if before_obs is not None:
+            change = image_change(before_obs.rgb, obs.rgb, tuple(target.box))
+        ratio_before = float(before.ratio) if before is not None else 1.0
+        try:
+            answer = self.ask(
+                "occlusion", obs, target, ratio_before=ratio_before, image_change=round(change, 4)
+            )
+        except HarvestBTError as exc:
+            return self.fail("failed", "perception", f"{self.name}: {exc}")
+        self.bb.occlusion = answer
+        self.bb.observation = obs
+        self.bb.occluded = bool(answer.occluded)
+        drop = ratio_before - float(answer.ratio)
+        progress = (not answer.occluded) or drop >= self.min_ratio_drop
+        self.service("decisions").decisions[-1].answer["progress"] = bool(progress)
+        if progress:
+            self.feedback_message = f"progress: ratio {ratio_before:.2f} -> {answer.ratio:.2f}"
+            return common.Status.SUCCESS
+        if change < self.min_image_change:
+            return self.fail(
+                "skipped",
+                "scene unchanged",
+                f"{self.name}: scene unchanged after the lift ({change:.1%} of pixels changed)",
+            )
+        return self.fail(
+            "skipped",
+            "no gain",
+            f"{self.name}: occlusion {ratio_before:.2f} -> {answer.ratio:.2f}, "
+            "cut point still hidden",
+        )

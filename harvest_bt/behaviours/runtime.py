@@ -1,0 +1,137 @@
+"""Runs a tree against an executor: services, blackboard, ticks and steps.
+
+:class:`TreeRuntime` builds the services every node gets at ``setup`` (the clock,
+the channel, the arm registry, the decision log), resets the ``/harvest`` blackboard,
+and ticks: service the arms, tick the tree, then advance the executor
+``steps_per_tick`` control periods. A snapshot visitor and a post-tick handler keep
+one status log for the whole tree (which nodes changed status at which tick), for the
+recorder and for replay, instead of logging in every node.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import py_trees
+from py_trees import common
+
+from harvest_bt.behaviours import blackboard
+from harvest_bt.behaviours.arms import ArmRegistry
+from harvest_bt.behaviours.channel import PrimitiveChannel, Validator
+from harvest_bt.behaviours.clock import SimClock
+from harvest_bt.behaviours.errors import SetupError
+from harvest_bt.behaviours.services import DecisionLog
+from primitives.exceptions import HarvestBTError
+
+
+class TreeRuntime:
+    """A tree, its services and its tick loop.
+
+    Args:
+        root: The tree's root (e.g. ``build_tree("copick")``).
+        executor: Executor (``submit/step/poll/cancel/sim_time``).
+        perceiver: A ``Perceiver``.
+        observe: Renders the head camera now and returns an ``Observation``.
+        validator: Contract check for the channel; default the contract's.
+        recorder: Rerun recorder, or None; it is handed to every node's setup.
+        steps_per_tick: Executor control periods per tree tick (>= 1).
+        working_positions: Rail positions [m] the base works from, in order.
+        joint_limits: Optional ``() -> list[str]`` of joints past their limits.
+        profile: Robot profile for target reachability (default ``RobotProfile.default()``).
+    """
+
+    def __init__(
+        self,
+        root: py_trees.behaviour.Behaviour,
+        executor: Any,
+        perceiver: Any,
+        observe: Callable[[], Any],
+        validator: Validator | None = None,
+        recorder: Any = None,
+        steps_per_tick: int = 5,
+        working_positions: list[float] | None = None,
+        joint_limits: Callable[[], list[str]] | None = None,
+        profile: Any = None,
+    ) -> None:
+        if not (isinstance(steps_per_tick, int) and steps_per_tick >= 1):
+            raise SetupError(f"steps_per_tick must be an integer >= 1, got {steps_per_tick!r}")
+        self.executor = executor
+        self.steps_per_tick = steps_per_tick
+        self.clock = SimClock.from_executor(executor)
+        self.channel = PrimitiveChannel(
+            executor,
+            validator=validator,
+            tick_source=lambda: self.clock.tick,
+            rail_source=lambda: float(blackboard.read("rail_position")),
+        )
+        self.arms = ArmRegistry(self.channel)
+        self.decisions = DecisionLog(self.clock)
+        positions = list(working_positions) if working_positions else [0.0]
+        blackboard.reset(working_positions=positions, rail_position=positions[0])
+        self.tree = py_trees.trees.BehaviourTree(root)
+        self.snapshot = py_trees.visitors.SnapshotVisitor()
+        self.tree.visitors.append(self.snapshot)
+        self.status_log: list[tuple[int, dict[str, str]]] = []
+        self._last_status: dict[str, str] = {}
+        self.tree.add_post_tick_handler(self._post_tick)
+        self.tree.setup(
+            executor=executor,
+            perceiver=perceiver,
+            recorder=recorder,
+            clock=self.clock,
+            channel=self.channel,
+            arms=self.arms,
+            decisions=self.decisions,
+            observe=observe,
+            joint_limits=joint_limits,
+            profile=profile,
+        )
+
+    def _post_tick(self, tree: py_trees.trees.BehaviourTree) -> None:
+        statuses = {node.name: node.status.value for node in tree.root.iterate()}
+        changed = {k: v for k, v in statuses.items() if self._last_status.get(k) != v}
+        if changed:
+            self.status_log.append((self.clock.tick, changed))
+        self._last_status = statuses
+
+    def statuses(self) -> dict[str, str]:
+        """Every node's status after the last tick, by name."""
+        return dict(self._last_status)
+
+    def tick(self) -> common.Status:
+        """Service the arms, tick the tree once, step the executor; the root's status."""
+        self.arms.service()
+        self.tree.tick()
+        self.clock.tick += 1
+        for _ in range(self.steps_per_tick):
+            try:
+                self.executor.step()
+            except HarvestBTError as exc:
+                self.channel.report_error(f"step: {exc}")
+                break
+        return self.tree.root.status
+
+    @property
+    def done(self) -> bool:
+        """The row is done and both arms are free."""
+        return (
+            bool(blackboard.read("row_done"))
+            and all(self.arms.is_free(a) for a in ("left", "right"))
+            and not self.channel.running()
+        )
+
+    def run(self, max_sim_time: float = 600.0, max_ticks: int = 1_000_000) -> bool:
+        """Tick until :attr:`done` or a limit; True when the row was finished.
+
+        Args:
+            max_sim_time: Simulated-time limit [s].
+            max_ticks: Tick limit.
+        """
+        for _ in range(max_ticks):
+            if self.done:
+                return True
+            if self.clock.now() >= max_sim_time:
+                return False
+            self.tick()
+        return self.done

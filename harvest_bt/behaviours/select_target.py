@@ -1,0 +1,128 @@
+"""SelectTarget: choose the next truss by an occlusion + distance cost.
+
+After the VR expert-capture paper's path reward: experts picked the least occluded,
+nearest fruit first. Each ripe truss in view that is within reach of the arms named in
+``arms`` (the workspace boxes of the robot profile, shifted by the base's rail
+position) and not dealt with yet gets
+
+    cost = occlusion_weight * occlusion_ratio + distance_weight * distance [m]
+
+where ``distance`` runs from the last truss dealt with (from the base's working
+position at first). The cheapest becomes ``target``; the rest, in cost order,
+``targets``. FAILURE when none is left here (the row idiom then moves the base).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from py_trees import common
+
+from harvest_bt.behaviours.perceiving import PerceivingNode
+from primitives.exceptions import HarvestBTError
+
+#: Trusses closer than this to one dealt with are the same truss [m].
+SAME_TRUSS_M = 0.05
+
+
+class SelectTarget(PerceivingNode):
+    """Find the ripe trusses in view and choose the next target.
+
+    Args:
+        name: Node name.
+        arms: Arms that must reach the truss (``("left", "right")`` for CoPickVLM).
+        occlusion_weight: Weight of the occluded share in the cost [1].
+        distance_weight: Weight of the distance in the cost [1/m].
+        margin: Keep this far inside the workspace boxes [m].
+    """
+
+    def __init__(
+        self,
+        name: str | None = None,
+        arms: tuple[str, ...] = ("left", "right"),
+        occlusion_weight: float = 1.0,
+        distance_weight: float = 2.0,
+        margin: float = 0.03,
+    ) -> None:
+        super().__init__(name)
+        self.arms = tuple(arms)
+        self.occlusion_weight = float(occlusion_weight)
+        self.distance_weight = float(distance_weight)
+        self.margin = float(margin)
+
+    def _profile(self) -> Any:
+        profile = self.services.get("profile")
+        if profile is None:
+            from primitives.profile import RobotProfile
+
+            profile = RobotProfile.default()
+            self.services["profile"] = profile
+        return profile
+
+    def reachable(self, position: tuple[float, float, float], rail: float) -> bool:
+        """True when every arm in :attr:`arms` reaches ``position`` from rail ``rail``."""
+        profile = self._profile()
+        for arm in self.arms:
+            lo, hi = profile.arm(arm).workspace_at(rail)
+            for c, a, b in zip(position, lo, hi, strict=True):
+                if not (a + self.margin <= float(c) <= b - self.margin):
+                    return False
+        return True
+
+    def _handled(self, position: tuple[float, float, float]) -> bool:
+        return any(math.dist(position, p) < SAME_TRUSS_M for p in self.bb.handled)
+
+    def update(self) -> common.Status:
+        """Choose the cheapest reachable truss not yet dealt with."""
+        self.bb.target = None
+        obs = self.observe()
+        try:
+            found = self.ask("find_trusses", obs)
+        except HarvestBTError as exc:
+            self.feedback_message = f"{self.name}: {exc}"
+            return common.Status.FAILURE
+        rail = float(self.bb.rail_position)
+        candidates = [
+            t
+            for t in found.trusses
+            if not self._handled(t.position) and self.reachable(t.position, rail)
+        ]
+        if not candidates:
+            self.bb.targets = []
+            self.feedback_message = f"no reachable truss left at rail {rail:+.2f} m"
+            return common.Status.FAILURE
+        handled = list(self.bb.handled)
+        origin = handled[-1] if handled else (0.5, rail, 1.15)
+        scored = []
+        for truss in candidates:
+            ratio = 0.0
+            if self.occlusion_weight:
+                try:
+                    ratio = float(self.ask("occlusion", obs, truss).ratio)
+                except HarvestBTError:
+                    ratio = 1.0
+            cost = self.occlusion_weight * ratio + self.distance_weight * math.dist(
+                origin, truss.position
+            )
+            scored.append((cost, truss.id, truss))
+        scored.sort(key=lambda item: (item[0], item[1]))
+        target = scored[0][2]
+        self.bb.targets = [t for _, _, t in scored]
+        self.bb.target = target
+        self.bb.target_started = self.service("clock").now()
+        for key, value in (
+            ("occlusion", None),
+            ("observation", None),
+            ("occlusion_first", None),
+            ("occluded", False),
+            ("leaf_attempts", 0),
+            ("failed_attempts", 0),
+            ("leaf_point", None),
+            ("cut_point", None),
+            ("cut_point_estimated", None),
+            ("failure", None),
+        ):
+            setattr(self.bb, key, value)
+        self.feedback_message = f"target {target.id} (cost {scored[0][0]:.2f}, {len(scored)} left)"
+        return common.Status.SUCCESS

@@ -1,0 +1,234 @@
+"""Tick-by-tick tests of the CoPickVLM tree with the scripted fakes."""
+
+from __future__ import annotations
+
+import py_trees
+import pytest
+from fakes import fake_runtime
+
+from harvest_bt.behaviours import blackboard
+
+
+def actions(rt, arm=None):
+    return [
+        (p["json"]["arm"], p["json"]["action"])
+        for p in rt.channel.report()
+        if arm is None or p["json"]["arm"] == arm
+    ]
+
+
+def outcome(truss="truss0"):
+    return blackboard.read("outcomes")[truss]
+
+
+def test_no_occlusion_cuts_without_touching_leaves():
+    rt, world, ex, per = fake_runtime([[]])
+    assert rt.run(max_sim_time=60)
+    o = outcome()
+    assert (o.outcome, o.reason, o.leaf_attempts) == ("harvested", "", 0)
+    assert actions(rt) == [
+        ("left", "cut_and_grip"),
+        ("left", "place"),
+        ("left", "home"),
+        ("right", "home"),
+    ]
+    assert "leaf_grasp_point" not in per.asked
+    assert world.trusses[0].state == "binned"
+    assert o.cycle_time_s == pytest.approx(0.9, abs=0.1)  # 40 + 50 steps of 10 ms
+
+
+def test_one_leaf_grasp_lift_then_cut_place_release():
+    rt, world, ex, per = fake_runtime([[0.6]])
+    assert rt.run(max_sim_time=60)
+    o = outcome()
+    assert (o.outcome, o.leaf_attempts) == ("harvested", 1)
+    assert o.occlusion_ratio == pytest.approx(0.6)
+    assert actions(rt)[:5] == [
+        ("right", "grasp"),
+        ("right", "lift"),
+        ("left", "cut_and_grip"),
+        ("left", "place"),
+        ("right", "release"),
+    ]
+    # the decisions follow Algorithm 1: Q1, Q2, Q1 again, Q3
+    qs = [(d.node, d.question) for d in rt.decisions.decisions if d.node != "SelectTarget"]
+    assert qs == [
+        ("OcclusionCheck", "occlusion"),
+        ("GraspLeaf", "leaf_grasp_point"),
+        ("ReEvaluate", "occlusion"),
+        ("CutAndGrip", "cut_point"),
+    ]
+    re_eval = [d for d in rt.decisions.decisions if d.node == "ReEvaluate"][0]
+    assert re_eval.answer["progress"] is True
+    assert re_eval.answer["ratio_before"] == pytest.approx(0.6)
+    assert re_eval.answer["image_change"] > 0.1
+
+
+def test_right_arm_keeps_leaf_up_while_left_arm_cuts():
+    rt, world, ex, per = fake_runtime([[0.6]])
+    seen = []
+    while not rt.done and rt.clock.tick < 500:
+        rt.tick()
+        live = {r.arm: r.json["action"] for r in rt.channel.running()}
+        if live.get("left") == "cut_and_grip":
+            seen.append((rt.arms.owner("right"), blackboard.read("holding_leaf")))
+    assert seen, "cut_and_grip never ran"
+    assert set(seen) == {("leaf", True)}
+
+
+def test_two_leaves_two_attempts():
+    rt, world, ex, per = fake_runtime([[0.5, 0.45]])
+    assert rt.run(max_sim_time=60)
+    o = outcome()
+    assert (o.outcome, o.leaf_attempts) == ("harvested", 2)
+    right = [a for _, a in actions(rt, "right")]
+    # second attempt lets go of the first leaf, grasps the second
+    assert right[:5] == ["grasp", "lift", "release", "grasp", "lift"]
+    assert world.trusses[0].lifted == {0, 1}
+
+
+def test_lifting_fails_three_times_skips_truss_and_moves_on():
+    rt, world, ex, per = fake_runtime([[0.6], []], script={"lift": ["leaf_overstretched"] * 3})
+    assert rt.run(max_sim_time=120)
+    skipped = outcome("truss0")
+    assert skipped.outcome == "skipped"
+    assert skipped.reason == "3 failed leaf attempts"
+    assert skipped.leaf_attempts == 3
+    assert outcome("truss1").outcome == "harvested"
+    cuts = [
+        p["json"]["target"] for p in rt.channel.report() if p["json"]["action"] == "cut_and_grip"
+    ]
+    assert len(cuts) == 1  # only truss1 was cut
+    # after each failed lift the hand retracted (home) before the next attempt
+    right = [a for _, a in actions(rt, "right")]
+    assert right[:9] == ["grasp", "lift", "home"] * 3
+    assert [r for r in rt.arms.retractions if r[0] == "right"][:3] == [
+        ("right", "GraspLeaf failed")
+    ] * 3
+
+
+def test_lift_that_does_not_move_the_leaf_is_not_progress():
+    rt, world, ex, per = fake_runtime([[0.6]], script={"lift": ["slip"] * 3})
+    assert rt.run(max_sim_time=120)
+    o = outcome()
+    assert (o.outcome, o.reason) == ("skipped", "3 failed leaf attempts")
+    re_evals = [d for d in rt.decisions.decisions if d.node == "ReEvaluate"]
+    assert len(re_evals) == 3
+    assert all(d.answer["progress"] is False for d in re_evals)
+    assert all(d.answer["image_change"] < 0.02 for d in re_evals)
+
+
+def test_attempts_are_bounded_by_max_leaf_attempts():
+    # each lift uncovers only 4 % (no progress by ratio, but the scene changes)
+    rt, world, ex, per = fake_runtime([[0.04] * 20], max_leaf_attempts=2)
+    assert rt.run(max_sim_time=120)
+    o = outcome()
+    assert o.outcome == "skipped"
+    assert o.leaf_attempts == 2
+    assert o.reason == "still occluded"
+
+
+def test_cut_blocked_fails_truss_retracts_cutter_and_frees_leaf():
+    rt, world, ex, per = fake_runtime([[0.6]], script={"cut_and_grip": ["cut_blocked"]})
+    assert rt.run(max_sim_time=60)
+    o = outcome()
+    assert (o.outcome, o.reason) == ("failed", "cut_blocked")
+    acts = actions(rt)
+    i = acts.index(("left", "cut_and_grip"))
+    assert ("left", "place") not in acts
+    assert ("left", "home") in acts[i:]  # the cutter retracted
+    assert ("right", "release") in acts[i:]  # the hand let the leaf go (clean up)
+    assert world.trusses[0].state == "hanging"
+    assert not blackboard.read("holding_leaf")
+
+
+def test_truss_dropped():
+    rt, world, ex, per = fake_runtime([[]], script={"cut_and_grip": ["dropped"]})
+    assert rt.run(max_sim_time=60)
+    o = outcome()
+    assert (o.outcome, o.reason) == ("dropped", "dropped")
+    assert world.trusses[0].state == "dropped"
+
+
+def test_perception_failure_fails_truss_with_reason():
+    rt, world, ex, per = fake_runtime([[0.6]])
+    per.fail.add("leaf_grasp_point")
+    assert rt.run(max_sim_time=60)
+    o = outcome()
+    assert o.outcome in ("failed", "skipped")
+    errors = [d for d in rt.decisions.decisions if "error" in d.answer]
+    assert errors and "scripted failure" in errors[0].answer["error"]
+
+
+def test_harvest_order_by_occlusion_and_distance():
+    # truss1 is hidden, truss0 and truss2 clear: clear ones first, nearest first
+    rt, world, ex, per = fake_runtime([[], [0.9], []])
+    assert rt.run(max_sim_time=120)
+    order = list(blackboard.read("outcomes"))
+    assert order == ["truss0", "truss2", "truss1"]
+
+
+def test_base_moves_to_next_working_position_when_none_left_in_reach():
+    rt, world, ex, per = fake_runtime([[], [], [], []], working_positions=[0.0, 0.5])
+    # trusses at y = -0.15, 0.0, 0.15, 0.30; 0.30 is out of reach from rail 0 (left/right
+    # overlap y -0.27..0.27 with the margin), in reach from rail 0.5
+    assert rt.run(max_sim_time=120)
+    outs = blackboard.read("outcomes")
+    assert {k: v.outcome for k, v in outs.items()} == {f"truss{i}": "harvested" for i in range(4)}
+    assert outs["truss3"].rail_position == pytest.approx(0.5)
+    assert [m["position"] for m in rt.channel.base_moves] == [0.5]
+    assert blackboard.read("row_done")
+
+
+def test_ticks_never_block():
+    rt, world, ex, per = fake_runtime([[0.6]], steps_per_tick=1)
+    statuses = []
+    for _ in range(12):
+        rt.tick()
+        statuses.append(rt.statuses()["GraspLeaf"])
+    # grasp takes 30 control steps: GraspLeaf is RUNNING tick after tick
+    assert statuses[-1] == "RUNNING"
+    assert statuses.count("RUNNING") >= 10
+    assert len(ex.submitted) == 1
+
+
+def test_report_primitives_are_exactly_what_reached_the_executor():
+    rt, world, ex, per = fake_runtime(
+        [[0.5, 0.45], [0.6], []], script={"lift": ["leaf_overstretched"]}
+    )
+    assert rt.run(max_sim_time=200)
+    assert [p["json"] for p in rt.channel.report()] == ex.submitted
+    assert len(ex.submitted) > 10
+
+
+def test_status_log_from_post_tick_handler():
+    rt, world, ex, per = fake_runtime([[]])
+    rt.run(max_sim_time=60)
+    ticks = [t for t, _ in rt.status_log]
+    assert ticks == sorted(ticks)
+    assert any(changes.get("CutAndGrip") == "RUNNING" for _, changes in rt.status_log)
+    assert any(changes.get("RecordHarvest") == "SUCCESS" for _, changes in rt.status_log)
+
+
+@pytest.mark.parametrize("tree", ["copick", "single_arm", "offset_cut", "no_reevaluate"])
+def test_every_named_tree_runs(tree):
+    rt, world, ex, per = fake_runtime([[], [0.6]], tree=tree)
+    assert rt.run(max_sim_time=120)
+    outs = blackboard.read("outcomes")
+    assert set(outs) == {"truss0", "truss1"}
+    if tree == "single_arm":
+        assert "leaf_grasp_point" not in per.asked
+    if tree == "no_reevaluate":
+        assert not any(d.node == "ReEvaluate" for d in rt.decisions.decisions)
+    if tree == "offset_cut":
+        assert "cut_point" not in per.asked
+        cut = next(p for p in rt.channel.report() if p["json"]["action"] == "cut_and_grip")
+        assert cut["json"]["target"] == pytest.approx([0.55, -0.15 + 0.06, 1.10 + 0.06])
+
+
+def test_tree_builds_and_draws_without_a_simulator():
+    from harvest_bt.behaviours.trees import build_tree
+
+    root = build_tree("copick")
+    text = py_trees.display.ascii_tree(root)
+    assert "GraspLeaf" in text and "ReEvaluate" in text
