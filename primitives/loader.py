@@ -144,7 +144,7 @@ def decode_json(data: bytes, source: str = "<data>") -> Any:
         value = _DECODER.decode(text)
     except json.JSONDecodeError as err:
         if err.msg == "Extra data":
-            reason = "more than one JSON value in the file (only one document is allowed)"
+            reason = "more than one JSON value, or text after the first (one document per file)"
         else:
             reason = f"invalid JSON: {err.msg}"
         raise _fail(source, f"line {err.lineno} column {err.colno}: {reason}") from None

@@ -417,6 +417,17 @@ def test_paper_example_is_shipped_verbatim():
     assert json.loads(paper.read_text()) == PAPER
 
 
+def test_an_envelope_example_uses_every_action():
+    from primitives import ACTIONS
+
+    used = set()
+    for example in EXAMPLES:
+        data = json.loads(example.read_text())
+        if isinstance(data, dict) and "primitives" in data:
+            used |= {p["action"] for p in data["primitives"]}
+    assert used == set(ACTIONS)
+
+
 def test_utf8_bom_is_accepted(tmp_path, capsys):
     file = tmp_path / "bom.json"
     file.write_bytes(b"\xef\xbb\xbf" + _j(PAPER))
