@@ -71,7 +71,8 @@ def _show(value: Any) -> str:
     if isinstance(value, dict):
         return "an object"
     if isinstance(value, list | tuple):
-        return f"an array of {len(value)} items" if value else "[]"
+        n = len(value)
+        return f"an array of {n} item{'s' * (n != 1)}" if n else "[]"
     if isinstance(value, str):
         text = repr(value if len(value) <= 40 else value[:37] + "...")
         return text.encode("ascii", "backslashreplace").decode("ascii")
@@ -92,6 +93,16 @@ _TYPE_NAMES = {
     "list_type": "an array",
     "tuple_type": "an array",
 }
+
+
+_ACTION_OF = {model: action for action, model in PRIMITIVE_MODELS.items()}
+
+
+def _owner(model: type[BaseModel] | None) -> str:
+    """What a field belongs to, for a message: ``action 'grasp'`` or the envelope."""
+    if model in _ACTION_OF:
+        return f"action {_ACTION_OF[model]!r}"
+    return "a command file envelope"
 
 
 def _reason(err: dict[str, Any], model: type[BaseModel] | None) -> str:
@@ -119,22 +130,14 @@ def _reason(err: dict[str, Any], model: type[BaseModel] | None) -> str:
         return f"{_show(value)} is not one of {ctx['expected'].replace(' or ', ', ')}"
     if kind == "extra_forbidden":
         fields = ", ".join(model.model_fields) if model is not None else ""
-        owner = (
-            f"action {model.model_fields['action'].annotation.__args__[0]!r}"
-            if (model is not None and "action" in model.model_fields)
-            else "a command file envelope"
-        )
+        owner = _owner(model)
         return f"unknown field for {owner}; valid fields: {fields}"
     if kind == "missing":
         if isinstance(err["loc"][-1], int):
             field = next((p for p in reversed(err["loc"]) if isinstance(p, str)), "")
             size = _TUPLE_SIZES.get(field, 3)
             return f"{_show(value)} is too short: expected exactly {size} numbers"
-        owner = (
-            f"action {model.model_fields['action'].annotation.__args__[0]!r}"
-            if (model is not None and "action" in model.model_fields)
-            else "a command file envelope"
-        )
+        owner = _owner(model)
         return f"required field for {owner} is missing"
     if kind == "too_long":
         if ctx.get("field_type") == "Tuple":
@@ -180,7 +183,8 @@ def _issues_from(error: ValidationError, shape: Shape) -> list[Issue]:
         if err["type"] in ("union_tag_invalid", "union_tag_not_found"):
             path.append("action")
         issues.append(Issue("/".join(str(p) for p in path), _reason(err, model)))
-    return issues
+    # A short array gives one error per missing item: say it once.
+    return list(dict.fromkeys(issues))
 
 
 def validate_data(data: Any) -> tuple[CommandFile | None, list[Issue]]:

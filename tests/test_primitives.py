@@ -295,3 +295,11 @@ def test_profile_validates_itself():
 def test_paths_must_match(profile):
     with pytest.raises(ValueError, match="paths has 2 entries for 1 primitives"):
         check_semantics([parse_primitive(PAPER)], profile, paths=["a", "b"])
+
+
+def test_short_array_is_reported_once():
+    with pytest.raises(InvalidPrimitiveError) as exc:
+        parse_primitive({**PAPER, "target": [0.4]})
+    assert [str(i) for i in exc.value.issues] == [
+        "target: an array of 1 item is too short: expected exactly 3 numbers"
+    ]
