@@ -63,6 +63,8 @@ class PrimitiveAction(HarvestNode):
         self._handle: Any = None
         self._failure: NodeFailure | None = None
         self._planned = False
+        self._sent_any = False
+        self._held_before = False
         self.last_result: Any = None
 
     # --------------------------------------------------------------- to override
@@ -83,6 +85,8 @@ class PrimitiveAction(HarvestNode):
         self._handle = None
         self._failure = None
         self._planned = False
+        self._sent_any = False
+        self._held_before = False
         self._queue = []
         self.last_result = None
         self.feedback_message = ""
@@ -91,6 +95,7 @@ class PrimitiveAction(HarvestNode):
     def _start(self) -> None:
         """Plan once the arm is ours (so a question is asked on a settled scene)."""
         arms = self.service("arms")
+        self._held_before = arms.owner(self.arm) == self.owner
         if not arms.acquire(self.arm, self.owner):
             holder = arms.owner(self.arm) or arms.phase(self.arm)
             self.feedback_message = f"waiting for the {self.arm} arm ({holder})"
@@ -114,6 +119,7 @@ class PrimitiveAction(HarvestNode):
             self._handle = self.service("channel").send(
                 primitive, node=self.name, truss=self.truss_id
             )
+            self._sent_any = True
         except PrimitiveRefusedError as exc:
             self._failure = NodeFailure("failed", "refused", str(exc))
             return
@@ -172,6 +178,10 @@ class PrimitiveAction(HarvestNode):
             # A composite resetting a node that had already finished (py_trees stops
             # children with INVALID on re-entry): nothing of ours is running.
             return
+        elif not self._sent_any and not self._held_before:
+            # Nothing of this branch moved the arm (refused, or perception failed):
+            # hand it back as it is.
+            arms.release(self.arm, self.owner)
         elif new_status in (common.Status.FAILURE, common.Status.INVALID):
             handle, self._handle = self._handle, None
             why = "preempted" if new_status == common.Status.INVALID else "failed"

@@ -1,0 +1,219 @@
+"""Preemption, retraction, sim-time timeouts, the channel's refusals, the safety guard."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import py_trees
+import pytest
+from fakes import FakeExecutor, FakePerceiver, FakeWorld, fake_runtime
+
+from harvest_bt.behaviours import blackboard
+from harvest_bt.behaviours.channel import PrimitiveChannel, contract_validator
+from harvest_bt.behaviours.clock import SimClock, SimTimeout
+from harvest_bt.behaviours.errors import PrimitiveRefusedError, SetupError
+from harvest_bt.behaviours.grasp_leaf import GraspLeaf
+from harvest_bt.behaviours.home import Home
+from harvest_bt.behaviours.primitive_action import PrimitiveAction
+from harvest_bt.behaviours.trees import build_tree
+
+GOLDEN = Path(__file__).parent / "golden" / "copick_tree.txt"
+
+
+class Flag(py_trees.behaviour.Behaviour):
+    """SUCCESS once ``raised`` is set (a higher-priority branch taking over)."""
+
+    def __init__(self) -> None:
+        super().__init__("Flag")
+        self.raised = False
+
+    def update(self):
+        return py_trees.common.Status.SUCCESS if self.raised else py_trees.common.Status.FAILURE
+
+
+def test_preemption_cancels_primitive_and_retracts_over_several_ticks():
+    flag = Flag()
+    root = py_trees.composites.Selector("root", memory=False)
+    grasp = GraspLeaf()
+    root.add_children([flag, grasp])
+    rt, world, ex, per = fake_runtime([[0.6]], root=root, steps_per_tick=1)
+    blackboard.reset(target=per.find_trusses(None).trusses[0], occluded=True)
+    for _ in range(10):
+        rt.tick()
+    assert grasp.status == py_trees.common.Status.RUNNING
+    assert rt.arms.owner("right") == "leaf"
+    grasp_handle = rt.channel.sent[0].handle
+    flag.raised = True
+    rt.tick()  # preempts GraspLeaf
+    assert grasp.status == py_trees.common.Status.INVALID
+    assert ex.cancelled == [grasp_handle]
+    assert rt.arms.phase("right") == "stopping"
+    busy_ticks = 0
+    while not rt.arms.is_free("right"):
+        rt.tick()
+        busy_ticks += 1
+        assert busy_ticks < 200
+    assert busy_ticks > 5  # decelerate, then go home: not a jump
+    assert rt.channel.sent[0].result.status == "cancelled"
+    assert [r.json["action"] for r in rt.channel.sent] == ["grasp", "home"]
+    assert rt.channel.sent[1].json["id"] == "retract-right"
+    assert rt.arms.retractions == [("right", "GraspLeaf preempted")]
+
+
+def test_arm_held_by_another_branch_makes_node_wait():
+    rt, world, ex, per = fake_runtime([[]], root=Home(arm="left"), steps_per_tick=1)
+    assert rt.arms.acquire("left", "someone else")
+    for _ in range(5):
+        rt.tick()
+    assert rt.tree.root.status == py_trees.common.Status.RUNNING
+    assert "waiting for the left arm (someone else)" in rt.tree.root.feedback_message
+    assert ex.submitted == []
+    rt.arms.release("left", "someone else")
+    for _ in range(40):
+        if rt.tick() == py_trees.common.Status.SUCCESS:
+            break
+    assert rt.tree.root.status == py_trees.common.Status.SUCCESS
+    assert ex.submitted == [{"arm": "left", "action": "home", "speed": 1.0}]
+
+
+def test_sim_time_timeout_counts_simulated_not_wall_seconds(monkeypatch):
+    home = Home(arm="right")  # takes 30 control steps = 0.30 s sim
+    root = SimTimeout("Timeout", home, duration=0.1)
+    rt, world, ex, per = fake_runtime([[]], root=root, steps_per_tick=1)
+    # wall time racing ahead must not matter
+    monkeypatch.setattr(time, "monotonic", lambda: 1e9)
+    ticks = 0
+    while root.status != py_trees.common.Status.FAILURE:
+        rt.tick()
+        ticks += 1
+        assert ticks < 100
+    assert 10 <= ticks <= 12  # 0.1 s at 10 ms per tick
+    assert root.feedback_message == "timed out after 0.1 s (sim)"
+    assert ex.cancelled == [rt.channel.sent[0].handle]
+
+
+def test_sim_timeout_passes_through_a_quick_child():
+    root = SimTimeout("Timeout", Home(arm="right"), duration=5.0)
+    rt, *_ = fake_runtime([[]], root=root, steps_per_tick=1)
+    for _ in range(40):
+        if rt.tick() != py_trees.common.Status.RUNNING:
+            break
+    assert root.status == py_trees.common.Status.SUCCESS
+
+
+def test_sim_timeout_rejects_bad_duration():
+    with pytest.raises(SetupError, match="duration must be a finite number > 0"):
+        SimTimeout("t", Home(), duration=-1)
+
+
+class BadGrasp(PrimitiveAction):
+    def plan(self):
+        bad = {"arm": "right", "action": "grasp", "target": [0.42, -0.10, 1.15], "grip_width": 0.3}
+        return [bad]
+
+
+def test_channel_refuses_invalid_primitive_and_node_fails_with_message():
+    node = BadGrasp("BadGrasp")
+    rt, world, ex, per = fake_runtime([[]], root=node)
+    rt.tick()
+    assert node.status == py_trees.common.Status.FAILURE
+    assert "grip_width: 0.3 is greater than the maximum of 0.08" in node.feedback_message
+    assert ex.submitted == []
+    assert rt.channel.sent == []
+    assert rt.channel.refused[0].problems == ["grip_width: 0.3 is greater than the maximum of 0.08"]
+
+
+def test_channel_refuses_out_of_workspace_shifted_by_rail():
+    world = FakeWorld([[]])
+    ex = FakeExecutor(world)
+    rail = {"y": 0.0}
+    ch = PrimitiveChannel(ex, validator=contract_validator(), rail_source=lambda: rail["y"])
+    p = {"arm": "left", "action": "cut_and_grip", "target": [0.55, 0.9, 1.1]}
+    with pytest.raises(PrimitiveRefusedError, match="outside the left arm's workspace"):
+        ch.send(p, node="Test")
+    rail["y"] = 0.5
+    ch.send(p, node="Test")  # within reach once the base moved along the row
+    assert ex.submitted == [p]
+
+
+def test_channel_refuses_unknown_action_listing_valid_ones():
+    ch = PrimitiveChannel(FakeExecutor(FakeWorld([[]])), validator=contract_validator())
+    with pytest.raises(PrimitiveRefusedError) as err:
+        ch.send({"arm": "right", "action": "wave"}, node="Test")
+    assert "grasp" in str(err.value) and "cut_and_grip" in str(err.value)
+
+
+def test_channel_refuses_what_the_executor_refuses():
+    world = FakeWorld([[]])
+    ex = FakeExecutor(world)
+    ch = PrimitiveChannel(ex, validator=contract_validator())
+    ch.send({"arm": "right", "action": "home"}, node="A")
+    with pytest.raises(PrimitiveRefusedError, match="executor refused: right arm busy"):
+        ch.send({"arm": "right", "action": "home"}, node="B")
+    assert len(ch.sent) == 1
+
+
+def test_safety_guard_arm_arm_contact_cancels_retracts_and_fails_truss():
+    rt, world, ex, per = fake_runtime([[], []], script={"cut_and_grip": ["arm_arm"]})
+    assert rt.run(max_sim_time=120)
+    outs = blackboard.read("outcomes")
+    first_cut = rt.channel.sent[0]
+    other = ({"truss0", "truss1"} - {first_cut.truss}).pop()
+    assert (outs[first_cut.truss].outcome, outs[first_cut.truss].reason) == (
+        "failed",
+        "arm-arm contact",
+    )
+    assert outs[other].outcome == "harvested"
+    guard = rt.tree.root.children[0]
+    assert guard.faults and guard.faults[0]["reason"].startswith("arm-arm contact")
+    assert first_cut.json["action"] == "cut_and_grip"
+    assert first_cut.result.status == "cancelled"
+    assert ("left", guard.faults[0]["reason"]) in rt.arms.retractions
+    left = [r.json.get("id") for r in rt.channel.sent if r.arm == "left"]
+    assert "retract-left" in left
+
+
+def test_safety_guard_joint_limit_and_executor_error():
+    hits = {"on": False}
+    rt, world, ex, per = fake_runtime(
+        [[0.6]], joint_limits=lambda: ["right/elbow"] if hits["on"] else []
+    )
+    for _ in range(8):
+        rt.tick()
+    hits["on"] = True
+    rt.tick()
+    hits["on"] = False
+    assert rt.run(max_sim_time=120)
+    outs = blackboard.read("outcomes")
+    assert (outs["truss0"].outcome, outs["truss0"].reason) == ("failed", "joint limit")
+    rt2, *_ = fake_runtime([[]])
+    rt2.channel.report_error("step: simulation unstable")
+    rt2.tick()
+    guard = rt2.tree.root.children[0]
+    assert guard.faults[0]["reason"] == "executor error: step: simulation unstable"
+
+
+def test_setup_without_services_names_the_node_and_key():
+    node = Home()
+    with pytest.raises(SetupError, match=r"Home\[right\]: setup\(\) needs \['channel', 'arms'\]"):
+        node.setup(clock=SimClock(lambda: 0.0))
+
+
+def test_unknown_tree_lists_valid_names():
+    with pytest.raises(SetupError, match="valid trees: \\['copick', 'no_reevaluate'"):
+        build_tree("nope")
+
+
+def test_golden_tree_drawing():
+    drawn = py_trees.display.ascii_tree(build_tree("copick"))
+    assert drawn == GOLDEN.read_text(encoding="utf-8"), (
+        "the copick tree changed shape; regenerate tests/golden/copick_tree.txt with "
+        "`harvest-bt tree --format ascii > tests/golden/copick_tree.txt` if intended"
+    )
+
+
+def test_perceiver_is_never_asked_without_a_frame():
+    world = FakeWorld([[0.6]])
+    per = FakePerceiver(world)
+    assert per.asked == []
