@@ -17,8 +17,9 @@ def point_geom_distance(
 ) -> float:
     """Signed distance from ``point`` [m] (world) to the surface of geom ``geom`` [m].
 
-    Exact for spheres, capsules, boxes and cylinders; ellipsoids use the scaled-sphere
-    approximation; meshes and other types use their bounding box. Negative inside.
+    Exact for spheres, capsules, boxes and cylinders; ellipsoids use the first-order
+    distance to their level set (exact on the surface, good within a few cm);
+    meshes and other types use their bounding box. Negative inside.
     """
     pos = data.geom_xpos[geom]
     rot = data.geom_xmat[geom].reshape(3, 3)
@@ -37,9 +38,13 @@ def point_geom_distance(
         outside = np.hypot(max(dr, 0.0), max(dz, 0.0))
         return float(outside + min(max(dr, dz), 0.0))
     if t == _G.mjGEOM_ELLIPSOID:
-        scale = float(np.min(size[:3]))
-        k = np.linalg.norm(p / size[:3])
-        return float((k - 1.0) * scale) if k > 0 else -scale
+        # First-order distance to the level set k(p) = |p / size| = 1: (k - 1) / |grad k|.
+        s = size[:3]
+        k = float(np.linalg.norm(p / s))
+        grad = float(np.linalg.norm(p / (s * s)))
+        if k < 1e-12 or grad < 1e-12:
+            return -float(np.min(s))
+        return (k - 1.0) * k / grad
     if t == _G.mjGEOM_PLANE:
         return float(p[2])
     if t == _G.mjGEOM_BOX:

@@ -177,28 +177,89 @@ def rigid_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
     return tuple(out)
 
 
-def collision_pairs(model: mujoco.MjModel, arms: Mapping[str, ArmIndex]) -> list[tuple[int, int]]:
-    """Geom id pairs the collision limit watches: arm-arm and arm-rigid.
+#: Minimum distances per kind of watched pair [m]: between the arms; between an arm
+#: and the robot's own base, torso and head; between an arm's links and the rigid
+#: plant/greenhouse parts; between a tool (which must work close to the stem) and them.
+PAIR_MIN_DISTANCES: dict[str, float] = {
+    "arm_arm": MIN_DISTANCE_M,
+    "arm_body": 0.005,
+    "arm_rigid": MIN_DISTANCE_M,
+    "tool_rigid": 0.002,
+}
+#: Bodies (without arm prefix) next to the torso: never watched against it.
+_MOUNT_BODIES: tuple[str, ...] = ("mount", "shoulder_link")
+#: Tool root bodies (without arm prefix): they and their children are "tool" geoms.
+_TOOL_ROOTS: tuple[str, ...] = ("hand", "cutter")
+
+
+def _is_under(model: mujoco.MjModel, body: int, names: tuple[str, ...], arm: str) -> bool:
+    while body > 0:
+        if _name(model, mujoco.mjtObj.mjOBJ_BODY, body) in {f"{arm}/{n}" for n in names}:
+            return True
+        body = int(model.body_parentid[body])
+    return False
+
+
+def robot_body_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
+    """Collision geoms of the robot outside the arms (base, torso, head)."""
+    base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
+    out = []
+    for g in range(model.ngeom):
+        b = int(model.geom_bodyid[g])
+        if not _is_collision_geom(model, g) or _arm_of_body(model, b) is not None:
+            continue
+        while b > 0 and b != base:
+            b = int(model.body_parentid[b])
+        if base >= 0 and b == base:
+            out.append(g)
+    return tuple(out)
+
+
+def collision_pairs(
+    model: mujoco.MjModel, arms: Mapping[str, ArmIndex]
+) -> dict[str, list[tuple[int, int]]]:
+    """Geom id pairs the collision limits watch, by kind (see PAIR_MIN_DISTANCES).
 
     Unlike mink's own filter, which drops pairs whose bodies are parent and child of
     one another in the weld tree (it drops an arm's first link against anything
     welded to the world) and pairs that fail the contype/conaffinity test, this keeps
-    every pair between geoms on different welds: the limit is a safety margin, not
-    a contact model.
+    every pair between geoms on different welds, except an arm's mount and shoulder
+    link against the torso they are fixed to.
     """
-    left, right = arms["left"].geoms, arms["right"].geoms
     rigid = rigid_geoms(model)
-    pairs: set[tuple[int, int]] = set()
-    for a, b in itertools.chain(
-        itertools.product(left, right),
-        itertools.product(left, rigid),
-        itertools.product(right, rigid),
-    ):
-        wa = model.body_weldid[model.geom_bodyid[a]]
-        wb = model.body_weldid[model.geom_bodyid[b]]
-        if wa != wb:
-            pairs.add((min(a, b), max(a, b)))
-    return sorted(pairs)
+    body = robot_body_geoms(model)
+    tool = {
+        a: tuple(
+            g for g in arms[a].geoms if _is_under(model, int(model.geom_bodyid[g]), _TOOL_ROOTS, a)
+        )
+        for a in ARMS
+    }
+    links = {a: tuple(g for g in arms[a].geoms if g not in tool[a]) for a in ARMS}
+    watched_body = {
+        a: tuple(
+            g
+            for g in arms[a].geoms
+            if not _is_under(model, int(model.geom_bodyid[g]), _MOUNT_BODIES, a)
+            or _is_under(model, int(model.geom_bodyid[g]), ("upper_arm_link",), a)
+        )
+        for a in ARMS
+    }
+    groups = {
+        "arm_arm": itertools.product(arms["left"].geoms, arms["right"].geoms),
+        "arm_body": itertools.chain(*(itertools.product(watched_body[a], body) for a in ARMS)),
+        "arm_rigid": itertools.chain(*(itertools.product(links[a], rigid) for a in ARMS)),
+        "tool_rigid": itertools.chain(*(itertools.product(tool[a], rigid) for a in ARMS)),
+    }
+    out: dict[str, list[tuple[int, int]]] = {}
+    for kind, pairs in groups.items():
+        kept: set[tuple[int, int]] = set()
+        for a, b in pairs:
+            wa = model.body_weldid[model.geom_bodyid[a]]
+            wb = model.body_weldid[model.geom_bodyid[b]]
+            if wa != wb:
+                kept.add((min(a, b), max(a, b)))
+        out[kind] = sorted(kept)
+    return out
 
 
 def make_collision_limit(
@@ -209,8 +270,6 @@ def make_collision_limit(
     detection_distance: float,
 ) -> mink.CollisionAvoidanceLimit:
     """A mink collision limit over exactly ``pairs`` (bypassing its own filter)."""
-    if not pairs:
-        raise IKError("no geom pairs for the collision limit: no arm or rigid-part geoms")
     limit = mink.CollisionAvoidanceLimit(
         model,
         geom_pairs=[],
@@ -272,14 +331,23 @@ class DualArmIK:
         }
         self.posture_task = mink.PostureTask(model, cost=POSTURE_COST)
         self.posture_task.set_target(model.qpos0 if posture is None else posture)
-        self.pairs = collision_pairs(model, self.arms)
-        self.collision_limit = make_collision_limit(
-            model, self.pairs, collision_gain, min_distance, detection_distance
-        )
+        self.pair_groups = collision_pairs(model, self.arms)
+        self.min_distances = dict(PAIR_MIN_DISTANCES)
+        self.min_distances["arm_arm"] = self.min_distances["arm_rigid"] = float(min_distance)
+        self.collision_limits = {
+            kind: make_collision_limit(
+                model, pairs, collision_gain, self.min_distances[kind], detection_distance
+            )
+            for kind, pairs in self.pair_groups.items()
+            if pairs
+        }
+        self.pairs = [
+            (a, b, self.min_distances[k]) for k, ps in self.pair_groups.items() for a, b in ps
+        ]
         self.limits: list[mink.Limit] = [
             mink.ConfigurationLimit(model),
             mink.VelocityLimit(model, {n: joint_speed_limits[n] for n in arm_joint_names}),
-            self.collision_limit,
+            *self.collision_limits.values(),
         ]
         self.min_distance = float(min_distance)
         self._freeze: dict[frozenset[str], mink.DofFreezingTask] = {}

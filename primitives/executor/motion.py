@@ -46,7 +46,7 @@ BIAS_GAIN: float = 0.08
 #: Largest IK target bias [m].
 BIAS_LIMIT_M: float = 0.03
 #: A joint this close to its limit [rad] counts as at the limit.
-JOINT_LIMIT_MARGIN: float = 0.02
+JOINT_LIMIT_MARGIN: float = 0.05
 
 
 @dataclass(frozen=True)

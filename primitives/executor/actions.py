@@ -1,0 +1,346 @@
+"""State machines of the primitives, one generator per action.
+
+Each ``run_<action>(ctx, p)`` is a generator: it yields once per control period and
+returns ``(reason, detail)``. The physical gates (stated here as constants) decide
+whether a grasp holds, a cut detaches a truss, the claws catch it and a placed body
+lands in the bin; they read the simulated state (the executor is the physics), never
+a ground-truth manifest.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from typing import Any
+
+import numpy as np
+
+from primitives.executor.arm import (
+    BLADE_ACTUATOR,
+    DEFAULT_APPROACH,
+    GRIP_ACTUATOR,
+    ArmContext,
+    quat_from_approach,
+)
+from primitives.executor.geometry import point_body_distance, point_geom_distance
+from primitives.executor.result import Reason
+
+Outcome = tuple[Reason, str]
+Action = Generator[None, None, Outcome]
+
+#: A grasp holds a body only if the pinch point is this close to its surface [m].
+GRASP_TOLERANCE_M: float = 0.010
+#: ... and the fingers closed to within this of the requested width [m].
+GRIP_WIDTH_TOLERANCE_M: float = 0.004
+#: Longest time the tool may take to open or close [s].
+TOOL_TIMEOUT_S: float = 0.8
+#: A cut detaches the truss only if the blade crossing point is this close to the
+#: peduncle's cut point [m] ...
+CUT_TOLERANCE_M: float = 0.008
+#: ... and the peduncle crosses the blade plane (tool x-z) steeply: the cosine between
+#: the peduncle axis and the tool's y axis (the plane's normal) is at least this.
+CUT_ACROSS_COS: float = 0.7
+#: A leaf geom this close [m] to the blades' closing path blocks the cut.
+LEAF_BLOCK_M: float = 0.003
+#: The claws catch the cut truss if its part of the peduncle (cut point to end) passes
+#: between the open claw pads: within this of the claw centre across the pads (tool x)
+#: [m] ...
+CLAW_REACH_M: float = 0.012
+#: ... and within the pads' half-width plus the peduncle radius along tool y [m].
+CLAW_HALF_WIDTH_M: float = 0.012
+#: Depth range of the pads along the tool axis, relative to the claw centre [m].
+CLAW_DEPTH_M: tuple[float, float] = (-0.025, 0.047)
+#: Claw opening when they close on a peduncle, unless the primitive gives one [m].
+CLAW_CLOSED_M: float = 0.006
+#: Height of the tool above a place's position when it lets go [m].
+PLACE_HEIGHT_M: float = 0.15
+#: Time a released body is given to land [s].
+SETTLE_AFTER_RELEASE_S: float = 1.0
+#: A leaf hinge this far past its range [rad] counts as overstretched ...
+LEAF_OVERSTRETCH_RAD: float = 0.05
+#: ... as does the held leaf lagging this far behind the hand's weld [m].
+WELD_STRETCH_M: float = 0.02
+
+
+def _reach_failed(status: Any) -> Outcome | None:
+    if status.reason is Reason.OK:
+        return None
+    return status.reason, (
+        f"reach ended {status.position_error_m * 1000:.1f} mm from the target "
+        f"({status.orientation_error_deg:.1f} deg)"
+    )
+
+
+def _target_quat(ctx: ArmContext, p: Any) -> tuple[np.ndarray, np.ndarray | None]:
+    """Orientation of a reach and its approach direction (None: no pre-grasp pose)."""
+    orientation = getattr(p, "orientation", None)
+    approach = getattr(p, "approach", None)
+    if orientation is not None:
+        return np.asarray(orientation, dtype=float), None
+    if approach is not None:
+        a = np.asarray(approach, dtype=float)
+        return quat_from_approach(a, ctx.arm), a
+    if p.action in ("grasp", "cut_and_grip"):
+        a = np.asarray(DEFAULT_APPROACH)
+        return quat_from_approach(a, ctx.arm), a
+    return ctx.command_pose()[1], None
+
+
+def _close_tool(ctx: ArmContext, actuator: str, width: float) -> Generator[None, None, bool]:
+    ctx.set_tool(actuator, width)
+    ok = yield from ctx.wait(
+        TOOL_TIMEOUT_S, until=lambda: abs(ctx.tool_width(actuator) - width) < 1e-3
+    )
+    return bool(ok)
+
+
+def run_move(ctx: ArmContext, p: Any) -> Action:
+    """Reach ``target`` with the given orientation, approach, or the current one."""
+    quat, approach = _target_quat(ctx, p)
+    status = yield from ctx.reach_to(ctx.world_point(p.target, p.frame), quat, p.speed, approach)
+    return _reach_failed(status) or (Reason.OK, "")
+
+
+def run_home(ctx: ArmContext, p: Any) -> Action:
+    """Joint-space move to the ``home`` keyframe (the tool keeps what it holds)."""
+    yield from ctx.move_joints(ctx.ex.home_q[ctx.arm], p.speed)
+    err = float(np.max(np.abs(ctx.ex.data.qpos[ctx.index.qadr] - ctx.ex.home_q[ctx.arm])))
+    if err > 0.01:
+        yield from ctx.wait(
+            0.5,
+            until=lambda: (
+                float(np.max(np.abs(ctx.ex.data.qpos[ctx.index.qadr] - ctx.ex.home_q[ctx.arm])))
+                < 0.01
+            ),
+        )
+    return Reason.OK, ""
+
+
+def run_grasp(ctx: ArmContext, p: Any) -> Action:
+    """Open, reach the grasp point, close to ``grip_width``; hold only within tolerance.
+
+    The hold needs the pinch point (``{arm}/tcp``) within :data:`GRASP_TOLERANCE_M`
+    of a holdable body's surface and the fingers closed to within
+    :data:`GRIP_WIDTH_TOLERANCE_M` of ``grip_width``; otherwise ``missed``.
+    """
+    ex = ctx.ex
+    actuator = GRIP_ACTUATOR[ctx.arm]
+    if ex.holds.held[ctx.arm] is not None:
+        return Reason.INVALID, f"the {ctx.arm} tool already holds {ex.holds.held_name(ctx.arm)}"
+    ctx.set_tool(actuator, ex.tool_range(actuator)[1])
+    quat, approach = _target_quat(ctx, p)
+    target = ctx.world_point(p.target, p.frame)
+    status = yield from ctx.reach_to(target, quat, p.speed, approach)
+    failed = _reach_failed(status)
+    if failed:
+        return failed
+    yield from _close_tool(ctx, actuator, p.grip_width)
+    width = ctx.tool_width(actuator)
+    tcp, _ = ctx.tool_pose()
+    best, best_d = None, float("inf")
+    for body in ex.holds.holdable(ctx.arm):
+        d, _ = point_body_distance(ex.model, ex.data, body, tcp)
+        if d < best_d:
+            best, best_d = body, d
+    if best is None or best_d > GRASP_TOLERANCE_M:
+        return Reason.MISSED, (
+            f"pinch point {best_d * 1000:.1f} mm from the nearest holdable body "
+            f"(tolerance {GRASP_TOLERANCE_M * 1000:.0f} mm)"
+        )
+    if abs(width - p.grip_width) > GRIP_WIDTH_TOLERANCE_M:
+        return Reason.MISSED, (
+            f"fingers stopped at {width * 1000:.1f} mm, asked {p.grip_width * 1000:.1f} mm"
+        )
+    ex.holds.attach(ctx.arm, best)
+    ex.contacts.set_ignored(ctx.arm, [best])
+    return Reason.OK, ""
+
+
+def _leaf_overstretched(ctx: ArmContext) -> bool:
+    ex = ctx.ex
+    body = ex.holds.held[ctx.arm]
+    if body is None:
+        return False
+    if ex.holds.weld_error(ctx.arm) > WELD_STRETCH_M:
+        return True
+    for j in ex.hinges_of(body):
+        lo, hi = ex.model.jnt_range[j]
+        q = ex.data.qpos[ex.model.jnt_qposadr[j]]
+        if q < lo - LEAF_OVERSTRETCH_RAD or q > hi + LEAF_OVERSTRETCH_RAD:
+            return True
+    return False
+
+
+def run_lift(ctx: ArmContext, p: Any) -> Action:
+    """Move the tool (and what it holds) by ``offset`` or to ``target``.
+
+    A held leaf bends on its hinge; pulled past the hinge range by more than
+    :data:`LEAF_OVERSTRETCH_RAD` (or lagging the weld by :data:`WELD_STRETCH_M`) it
+    tears: the hand lets go, the arm stops and the result is ``leaf_overstretched``.
+    """
+    p0, q0 = ctx.command_pose()
+    if p.offset is not None:
+        target = ctx.tool_pose()[0] + np.asarray(p.offset, dtype=float)
+    else:
+        target = ctx.world_point(p.target, p.frame)
+    reach = ctx.reach_to(target, q0, p.speed)
+    try:
+        while True:
+            next(reach)
+            if _leaf_overstretched(ctx):
+                reach.close()
+                ctx.hold()
+                ctx.ex.stop_arm(ctx.arm)
+                ctx.ex.holds.detach(ctx.arm)
+                ctx.ex.contacts.set_ignored(ctx.arm, [])
+                ctx.set_tool(GRIP_ACTUATOR[ctx.arm], ctx.ex.tool_range(GRIP_ACTUATOR[ctx.arm])[1])
+                return Reason.LEAF_OVERSTRETCHED, "the held leaf was pulled past its hinge range"
+            yield
+    except StopIteration as stop:
+        status = stop.value
+    return _reach_failed(status) or (Reason.OK, "")
+
+
+def run_release(ctx: ArmContext, p: Any) -> Action:
+    """Open the tool (to ``grip_width`` or fully) and let go of what it holds."""
+    ex = ctx.ex
+    actuator = GRIP_ACTUATOR[ctx.arm]
+    width = p.grip_width if p.grip_width is not None else ex.tool_range(actuator)[1]
+    ex.holds.detach(ctx.arm)
+    ex.contacts.set_ignored(ctx.arm, [])
+    if ctx.arm == "left":
+        ctx.set_tool(BLADE_ACTUATOR, 0.0)
+    opened = yield from _close_tool(ctx, actuator, width)
+    if not opened:
+        return Reason.TIMEOUT, f"the tool did not open to {width * 1000:.0f} mm"
+    return Reason.OK, ""
+
+
+def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
+    """Reach the cut point, close blades and claws: cut only within tolerance.
+
+    The truss detaches (its peduncle weld switched off) only if the blade crossing
+    point (``left/tcp``) is within :data:`CUT_TOLERANCE_M` of the peduncle's cut point,
+    the peduncle crosses the blades (:data:`CUT_ACROSS_COS`) and no leaf geom is
+    within :data:`LEAF_BLOCK_M` of the blades' closing path; else ``cut_blocked``.
+    The claws then hold the truss if its side of the peduncle passes between the claw
+    pads (:data:`CLAW_REACH_M`, :data:`CLAW_HALF_WIDTH_M`, :data:`CLAW_DEPTH_M` in the
+    tool frame); else it falls and the result is ``dropped``.
+    """
+    ex = ctx.ex
+    if ctx.arm != "left":
+        return Reason.INVALID, "cut_and_grip needs the cutter-gripper (arm 'left')"
+    if ex.holds.held[ctx.arm] is not None:
+        return Reason.INVALID, f"the claws already hold {ex.holds.held_name(ctx.arm)}"
+    ctx.set_tool(BLADE_ACTUATOR, 0.0)
+    ctx.set_tool(GRIP_ACTUATOR["left"], ex.tool_range(GRIP_ACTUATOR["left"])[1])
+    quat, approach = _target_quat(ctx, p)
+    target = ctx.world_point(p.target, p.frame)
+    status = yield from ctx.reach_to(target, quat, p.speed, approach)
+    failed = _reach_failed(status)
+    if failed:
+        return failed
+    tcp, _ = ctx.tool_pose()
+    axes = ctx.tool_axes()
+    truss, why = _cut_gate(ctx, tcp, axes)
+    # Close blades and claws either way: the tool does what it was told.
+    width = p.grip_width if p.grip_width is not None else CLAW_CLOSED_M
+    ctx.set_tool(BLADE_ACTUATOR, 1.0)
+    yield from _close_tool(ctx, GRIP_ACTUATOR["left"], width)
+    if truss is None:
+        return Reason.CUT_BLOCKED, why
+    caught = _claws_around(ctx, truss, tcp_at_cut=tcp, axes=axes)
+    ex.detach_truss(truss)
+    if not caught:
+        yield from ctx.wait(0.3)
+        return Reason.DROPPED, "the truss's peduncle was not between the claws: the truss fell"
+    ex.holds.attach("left", truss)
+    ex.contacts.set_ignored("left", [truss])
+    return Reason.OK, ""
+
+
+def _claws_around(ctx: ArmContext, truss: int, tcp_at_cut: np.ndarray, axes: np.ndarray) -> bool:
+    """Whether the truss's side of the peduncle (cut point to end) passes the claws."""
+    ex = ctx.ex
+    a, b = ex.world.peduncle_segment(ex.data, truss)
+    cut = ex.world.cut_point(ex.data, truss)
+    far = a if np.linalg.norm(a - cut) > np.linalg.norm(b - cut) else b
+    claw = ex.data.site_xpos[ex.claw_site]
+    for s in np.linspace(0.0, 1.0, 41):
+        local = axes.T @ (cut + s * (far - cut) - claw)
+        if (
+            abs(local[0]) <= CLAW_REACH_M
+            and abs(local[1]) <= CLAW_HALF_WIDTH_M
+            and CLAW_DEPTH_M[0] <= local[2] <= CLAW_DEPTH_M[1]
+        ):
+            return True
+    return False
+
+
+def _cut_gate(ctx: ArmContext, tcp: np.ndarray, axes: np.ndarray) -> tuple[int | None, str]:
+    """The truss whose peduncle the blades would cut here, or None and why not."""
+    ex = ctx.ex
+    best, best_d, best_pt = None, float("inf"), None
+    for truss, point in ex.cut_points().items():
+        d = float(np.linalg.norm(point - tcp))
+        if d < best_d:
+            best, best_d, best_pt = truss, d, point
+    if best is None:
+        return None, "no truss in the scene"
+    if best_d > CUT_TOLERANCE_M:
+        return None, (
+            f"blades {best_d * 1000:.1f} mm from the nearest cut point "
+            f"(tolerance {CUT_TOLERANCE_M * 1000:.0f} mm)"
+        )
+    axis = ex.peduncle_axis(best)
+    closing = axes[:, 0]
+    if abs(float(axis @ axes[:, 1])) < CUT_ACROSS_COS:
+        return None, "the peduncle does not cross the blades (it lies in their plane)"
+    # Leaf geoms near the blades' closing path (tool x through the crossing point).
+    path = [
+        tcp + s * closing + h * axes[:, 2]
+        for s in np.linspace(-0.02, 0.02, 9)
+        for h in (-0.01, 0.0, 0.01)
+    ]
+    for g in ex.leaf_geoms():
+        for pt in path:
+            if point_geom_distance(ex.model, ex.data, g, pt) < LEAF_BLOCK_M:
+                name = ex.model.geom(g).name
+                return None, f"leaf geom '{name}' is between the blades"
+    del best_pt
+    return best, ""
+
+
+def run_place(ctx: ArmContext, p: Any) -> Action:
+    """Carry what the arm holds above the named place, let go, check that it landed."""
+    ex = ctx.ex
+    body = ex.holds.held[ctx.arm]
+    if body is None:
+        return Reason.INVALID, f"the {ctx.arm} tool holds nothing to place"
+    place = np.asarray(ex.profile.places[p.place], dtype=float)
+    above = place + np.array([0.0, 0.0, PLACE_HEIGHT_M])
+    _, q0 = ctx.command_pose()
+    status = yield from ctx.reach_to(above, q0, p.speed, check_orientation=False)
+    if status.reason is not Reason.OK and status.position_error_m > 0.05:
+        return _reach_failed(status) or (Reason.OK, "")
+    ex.holds.detach(ctx.arm)
+    ex.contacts.set_ignored(ctx.arm, [])
+    actuator = GRIP_ACTUATOR[ctx.arm]
+    ctx.set_tool(actuator, ex.tool_range(actuator)[1])
+    if ctx.arm == "left":
+        ctx.set_tool(BLADE_ACTUATOR, 0.0)
+    yield from ctx.wait(SETTLE_AFTER_RELEASE_S)
+    if not ex.in_place(p.place, body):
+        pos = ex.data.xpos[body]
+        return Reason.DROPPED, f"released body came to rest at {np.round(pos, 3).tolist()}"
+    return Reason.OK, ""
+
+
+RUNNERS = {
+    "move": run_move,
+    "home": run_home,
+    "grasp": run_grasp,
+    "lift": run_lift,
+    "release": run_release,
+    "cut_and_grip": run_cut_and_grip,
+    "place": run_place,
+}

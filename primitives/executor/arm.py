@@ -1,0 +1,229 @@
+"""Per-arm run-time state and the helpers the action state machines are written with.
+
+An action is a generator (see :mod:`primitives.executor.actions`): it yields once per
+control period and returns ``(reason, detail)``. Between yields it sets what the arm
+should do during the next period through its :class:`ArmContext`: a Cartesian target
+for the IK (``reach``), a joint-space path (``joint_path``), tool commands, or
+nothing (the arm holds its commanded joint positions).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Generator
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from primitives.executor.motion import Reach, ReachStatus
+from primitives.executor.result import Reason
+from primitives.executor.trajectory import (
+    CartesianPlan,
+    SpeedProfile,
+    min_jerk,
+    normalize_quat,
+    plan_reach,
+)
+
+if TYPE_CHECKING:
+    from primitives.executor.executor import Executor
+
+Step = Generator[None, None, object]
+
+#: Tool actuator of each arm's gripping part, and its joint-width source.
+GRIP_ACTUATOR: dict[str, str] = {"right": "right/grip", "left": "left/claw"}
+#: Blade actuator (left arm only).
+BLADE_ACTUATOR: str = "left/blade"
+#: The tool axis that is kept as close to world +z as the approach allows: the hand's
+#: fingers close along its x (so a level leaf is pinched from above and below); the
+#: cutter's peduncle axis is its y, with the claws at -y below the blades.
+UP_AXIS: dict[str, int] = {"right": 0, "left": 1}
+#: Default approach direction when a primitive gives none (towards the row, +x).
+DEFAULT_APPROACH: tuple[float, float, float] = (1.0, 0.0, 0.0)
+#: Peak joint speed of joint-space moves (home) as a fraction of the limit.
+JOINT_PATH_SPEED_FRACTION: float = 0.5
+
+
+def quat_from_matrix(rot: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation matrix."""
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(rot, dtype=float).reshape(9))
+    return normalize_quat(q)
+
+
+def quat_from_approach(approach: np.ndarray, arm: str) -> np.ndarray:
+    """Tool orientation whose +z is ``approach`` and whose up axis is nearest world +z.
+
+    Args:
+        approach: Approach direction (world frame, any length > 0).
+        arm: ``left`` or ``right`` (picks the tool axis kept up, :data:`UP_AXIS`).
+    """
+    z = np.asarray(approach, dtype=float)
+    z = z / np.linalg.norm(z)
+    up = np.array([0.0, 0.0, 1.0])
+    if abs(float(z @ up)) > 0.95:  # approach near vertical: keep the up axis along +x
+        up = np.array([1.0, 0.0, 0.0]) if z[2] < 0 else np.array([-1.0, 0.0, 0.0])
+    u = up - (up @ z) * z
+    u /= np.linalg.norm(u)
+    if UP_AXIS[arm] == 0:  # x = up, y = z cross x
+        x = u
+        y = np.cross(z, x)
+    else:  # y = up, x = y cross z
+        y = u
+        x = np.cross(y, z)
+    return quat_from_matrix(np.column_stack([x, y, z]))
+
+
+class ArmContext:
+    """Run-time state of one arm, shared by the executor and the running action.
+
+    Args:
+        executor: The owning executor.
+        arm: ``left`` or ``right``.
+    """
+
+    def __init__(self, executor: Executor, arm: str) -> None:
+        self.ex = executor
+        self.arm = arm
+        self.index = executor.ik.arms[arm]
+        self.reach: Reach | None = None
+        self.joint_path: tuple[np.ndarray, np.ndarray, float, float] | None = None
+        self.last_status: ReachStatus | None = None
+        self.progress_target: np.ndarray | None = None
+        self.progress_quat: np.ndarray | None = None
+
+    # -- measurements -------------------------------------------------------------
+    @property
+    def now(self) -> float:
+        """Simulated time [s]."""
+        return float(self.ex.data.time)
+
+    def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Measured tool-site pose: position [m], quaternion (w, x, y, z)."""
+        d = self.ex.data
+        s = self.index.site
+        return d.site_xpos[s].copy(), quat_from_matrix(d.site_xmat[s].reshape(3, 3))
+
+    def tool_axes(self) -> np.ndarray:
+        """Measured tool-site rotation matrix (columns x, y, z) in the world."""
+        return self.ex.data.site_xmat[self.index.site].reshape(3, 3).copy()
+
+    def command_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tool pose of the commanded joint positions (what the controller tracks)."""
+        return self.ex.commanded_tool_pose(self.arm)
+
+    def tool_width(self, actuator: str) -> float:
+        """Measured opening of a tool actuator's transmission [m] (blade: 0..1)."""
+        return float(self.ex.data.actuator_length[self.ex.actuator_id(actuator)])
+
+    # -- commands -----------------------------------------------------------------
+    def set_tool(self, actuator: str, value: float) -> None:
+        """Command a tool actuator (clipped to its control range)."""
+        self.ex.set_tool(actuator, value)
+
+    def hold(self) -> None:
+        """Stop driving the arm: it holds its commanded joint positions."""
+        self.reach = None
+        self.joint_path = None
+
+    def world_point(self, p: object, frame: str) -> np.ndarray:
+        """A primitive's position in the world frame [m] (``base`` adds the rail)."""
+        v = np.asarray(p, dtype=float)
+        if frame == "base":
+            v = v + np.array([0.0, self.ex.rail_position(), 0.0])
+        return v
+
+    # -- motion generators --------------------------------------------------------
+    def reach_to(
+        self,
+        position: np.ndarray,
+        quat: np.ndarray,
+        speed: float = 1.0,
+        approach: np.ndarray | None = None,
+        check_orientation: bool = True,
+    ) -> Generator[None, None, ReachStatus]:
+        """Reach a pose (through a pre-grasp pose when ``approach`` is given).
+
+        Yields once per control period; returns the final :class:`ReachStatus`.
+        """
+        p0, q0 = self.command_pose()
+        profile = self.ex.speed_profile(self.arm, speed)
+        plan = plan_reach(p0, q0, position, quat, profile, approach)
+        return (yield from self.follow(plan, check_orientation))
+
+    def follow(
+        self, plan: CartesianPlan, check_orientation: bool = True
+    ) -> Generator[None, None, ReachStatus]:
+        """Follow a plan to its end and settle; returns the final status."""
+        self.reach = Reach(plan, self.now, self.ex.control_dt, check_orientation)
+        self.progress_target, self.progress_quat = plan.end_position, plan.end_orientation
+        while True:
+            yield
+            pos, quat = self.tool_pose()
+            status = self.reach.update(self.now, pos, quat, self.diagnose)
+            self.last_status = status
+            if status.done:
+                self.reach = None
+                return status
+
+    def move_joints(self, q_goal: np.ndarray, speed: float = 1.0) -> Step:
+        """Joint-space minimum-jerk move of the arm joints to ``q_goal`` [rad]."""
+        q0 = self.ex.q_cmd[self.arm].copy()
+        limits = self.ex.joint_speed_limit(self.arm)
+        peak = JOINT_PATH_SPEED_FRACTION * limits * speed
+        duration = float(np.max(1.875 * np.abs(q_goal - q0) / peak))
+        duration = max(duration, 0.3)
+        self.joint_path = (q0, np.asarray(q_goal, float), self.now, duration)
+        while self.now < self.joint_path[2] + duration:
+            yield
+        yield  # one period holding the goal
+        self.joint_path = None
+        return None
+
+    def joint_command(self, now: float) -> np.ndarray | None:
+        """Joint command of the joint-space path at ``now`` (None without a path)."""
+        if self.joint_path is None:
+            return None
+        q0, q1, t0, dur = self.joint_path
+        return q0 + min_jerk((now - t0) / dur) * (q1 - q0)
+
+    def wait(self, seconds: float, until: Callable[[], bool] | None = None) -> Step:
+        """Yield for ``seconds`` of simulated time, or until ``until()`` is true.
+
+        Returns True when ``until`` became true, False when the time ran out.
+        """
+        end = self.now + seconds
+        while self.now < end - 1e-9:
+            yield
+            if until is not None and until():
+                return True
+        return until is None
+
+    # -- diagnosis ----------------------------------------------------------------
+    def diagnose(self) -> Reason:
+        """Why a reach stopped short: unreachable, collision or ik_stalled."""
+        q = self.ex.q_cmd[self.arm]
+        idx = self.index
+        from primitives.executor.motion import JOINT_LIMIT_MARGIN
+
+        at_limit = bool(
+            np.any(q <= idx.lower + JOINT_LIMIT_MARGIN)
+            or np.any(q >= idx.upper - JOINT_LIMIT_MARGIN)
+        )
+        elbow = float(q[2])
+        stretched = abs(elbow) < 0.2
+        if at_limit or stretched:
+            return Reason.UNREACHABLE
+        if self.ex.arm_blocked(self.arm):
+            return Reason.COLLISION
+        # Far beyond the arm's reach from its shoulder: unreachable.
+        if self.progress_target is not None:
+            shoulder = self.ex.data.xpos[self.ex.shoulder_body[self.arm]]
+            if np.linalg.norm(self.progress_target - shoulder) > self.ex.arm_reach[self.arm]:
+                return Reason.UNREACHABLE
+        return Reason.IK_STALLED
+
+
+def speed_profile(nominal: float, cap: float, scale: float) -> SpeedProfile:
+    """The two-phase speed profile of an arm at the primitive's ``speed``."""
+    return SpeedProfile(nominal=nominal, scale=scale, cap=cap)

@@ -1,0 +1,571 @@
+"""The executor: performs motion primitives on both arms, non-blocking.
+
+``submit`` validates a primitive (schema, semantic checks) and starts it on its arm;
+``step`` advances one control period (IK at the control rate, physics substeps at the
+model's timestep); ``poll`` returns a :class:`Result`; ``cancel`` decelerates the arm
+smoothly and holds it. One primitive per arm at a time; both arms may run at once.
+
+The robot moves only through its actuators: the IK gives joint velocities, which are
+integrated into commanded joint positions written to the position actuators'
+``data.ctrl``; tools are commanded through ``right/grip``, ``left/blade`` and
+``left/claw``. ``qpos`` is never written after the reset. Every timer is in
+simulated time.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from primitives.exceptions import HarvestBTError, InvalidCommandFileError, InvalidPrimitiveError
+from primitives.executor.actions import RUNNERS, Action
+from primitives.executor.arm import ArmContext, quat_from_matrix
+from primitives.executor.contacts import ContactMonitor
+from primitives.executor.holds import HoldManager
+from primitives.executor.ik import ARMS, MIN_DISTANCE_M, DualArmIK
+from primitives.executor.result import CONTACT_KINDS, Reason, Result, Status
+from primitives.executor.trajectory import SpeedProfile
+from primitives.executor.world import WorldIndex
+from primitives.issues import Issue
+from primitives.profile import RobotProfile
+from primitives.validation import check_semantics, load_command_file, parse_primitive
+
+#: Time the arm takes to stop after a cancel, per [rad/s] of its fastest joint [s].
+STOP_TIME_PER_RAD_S: float = 0.25
+#: Shortest stop [s].
+MIN_STOP_S: float = 0.08
+#: Bodies' velocities below this [m/s, rad/s] are zeroed in idle holds (denormals).
+DENORMAL_FLUSH: float = 1e-25
+
+
+class ArmBusyError(HarvestBTError):
+    """A primitive was submitted to an arm that is still running one.
+
+    Attributes:
+        arm: The busy arm.
+        running: The action it is running.
+    """
+
+    def __init__(self, arm: str, running: str) -> None:
+        self.arm = arm
+        self.running = running
+        super().__init__(
+            f"the {arm} arm is busy with '{running}': poll until it is done or cancel it "
+            "first (one primitive per arm at a time)"
+        )
+
+
+class UnknownHandleError(HarvestBTError):
+    """``poll`` or ``cancel`` got a handle this executor never issued."""
+
+
+class ExecutorError(HarvestBTError):
+    """The executor cannot work with this model (bad timestep, missing names)."""
+
+
+@dataclass(frozen=True)
+class Handle:
+    """Ticket of a submitted primitive.
+
+    Attributes:
+        id: Sequence number, unique per executor.
+        arm: The arm it runs on.
+        action: Its action.
+    """
+
+    id: int
+    arm: str
+    action: str
+
+
+@dataclass
+class _Running:
+    handle: Handle
+    primitive: Any
+    gen: Action
+    t0: float
+    contacts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(CONTACT_KINDS, 0))
+    path: float = 0.0
+    last_tcp: np.ndarray | None = None
+
+
+class Executor:
+    """Performs motion primitives on both arms of a MuJoCo model.
+
+    Args:
+        model: The scene's model (robot names as in ``docs/contracts.md``).
+        data: Its data, already reset (e.g. to the ``home`` keyframe).
+        profile: Robot profile for the semantic checks, nominal speeds and places.
+        control_dt: Control period [s]; a whole number of physics timesteps.
+        min_distance: Minimum distance the IK keeps between arms and rigid parts [m].
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        profile: RobotProfile | None = None,
+        control_dt: float = 0.01,
+        min_distance: float = MIN_DISTANCE_M,
+    ) -> None:
+        self.model = model
+        self.data = data
+        self.profile = profile or RobotProfile.default()
+        n_sub = control_dt / model.opt.timestep
+        if n_sub < 1 or abs(n_sub - round(n_sub)) > 1e-6:
+            raise ExecutorError(
+                f"control_dt {control_dt} s must be a whole multiple of the model timestep "
+                f"{model.opt.timestep} s"
+            )
+        self.n_substeps = int(round(n_sub))
+        self.control_dt = float(control_dt)
+        key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
+        home_qpos = model.key_qpos[key].copy() if key >= 0 else model.qpos0.copy()
+        self.ik = DualArmIK(
+            model,
+            control_dt,
+            joint_speed_limits=_velocity_limits(model),
+            min_distance=min_distance,
+            posture=home_qpos,
+        )
+        self._speed_limits = _velocity_limits(model)
+        self.home_q = {a: home_qpos[self.ik.arms[a].qadr].copy() for a in ARMS}
+        self.q_cmd = {a: data.qpos[self.ik.arms[a].qadr].copy() for a in ARMS}
+        self.v_cmd = {a: np.zeros(6) for a in ARMS}
+        self.ctx = {a: ArmContext(self, a) for a in ARMS}
+        self._fk = mujoco.MjData(model)
+        self._act_ids: dict[str, int] = {}
+        self.shoulder_body = {a: model.body(f"{a}/shoulder_link").id for a in ARMS}
+        self.arm_reach = {a: _arm_reach(model, a) for a in ARMS}
+        robot_bodies = _robot_bodies(model)
+        self.world = WorldIndex(model, robot_bodies)
+        tool_bodies = {"right": model.body("right/hand").id, "left": model.body("left/cutter").id}
+        self.holds = HoldManager(model, data, tool_bodies)
+        self.contacts = ContactMonitor(model)
+        self.claw_site = model.site("left/claw_center").id
+        self._rail_q = model.jnt_qposadr[model.joint("base/rail").id]
+        # Hold everything where it is: the arms' and tools' current commands.
+        for a in ARMS:
+            data.ctrl[self.ik.arms[a].actuators] = self.q_cmd[a]
+        self._running: dict[str, _Running | None] = dict.fromkeys(ARMS)
+        self._stopping: dict[str, tuple[np.ndarray, float, float] | None] = dict.fromkeys(ARMS)
+        self._pending: dict[str, _Running | None] = dict.fromkeys(ARMS)
+        self._results: dict[int, Result] = {}
+        self._next_id = 0
+        self.ik_time_s = 0.0
+        self.ik_calls = 0
+        mujoco.mj_forward(model, data)
+
+    # -- public API -----------------------------------------------------------------
+    @property
+    def sim_time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    def busy(self, arm: str) -> bool:
+        """Whether ``arm`` is running (or stopping after) a primitive."""
+        return self._running[arm] is not None or self._pending[arm] is not None
+
+    def submit(self, primitive: Any) -> Handle:
+        """Validate a primitive and start it on its arm.
+
+        Args:
+            primitive: A primitive model or a dict as in a command file.
+
+        Raises:
+            InvalidPrimitiveError: The schema or a semantic check failed (issues list
+                the JSON paths and reasons).
+            ArmBusyError: The arm already runs a primitive.
+        """
+        p = parse_primitive(primitive)
+        issues = check_semantics([p], self.profile, self.rail_position(), paths=[""])
+        if p.action == "cut_and_grip" and p.arm != "left":
+            issues.append(Issue("arm", "cut_and_grip needs the cutter-gripper: arm 'left'"))
+        if issues:
+            raise InvalidPrimitiveError(issues)
+        arm = p.arm
+        if self._running[arm] is not None or self._pending[arm] is not None:
+            busy = self._running[arm] or self._pending[arm]
+            raise ArmBusyError(arm, busy.handle.action if busy else "?")
+        handle = Handle(self._next_id, arm, p.action)
+        self._next_id += 1
+        run = _Running(handle, p, RUNNERS[p.action](self.ctx[arm], p), self.sim_time)
+        self._results[handle.id] = Result(Status.RUNNING, arm=arm, action=p.action)
+        if self._stopping[arm] is not None:
+            self._pending[arm] = run
+        else:
+            self._start(run)
+        return handle
+
+    def poll(self, handle: Handle) -> Result:
+        """The primitive's current :class:`Result`."""
+        try:
+            return self._results[handle.id]
+        except (KeyError, AttributeError):
+            raise UnknownHandleError(f"unknown handle {handle!r}") from None
+
+    def cancel(self, handle: Handle) -> Result:
+        """Cancel a running primitive: the arm decelerates smoothly and holds.
+
+        Returns the (cancelled) result; cancelling a finished primitive changes
+        nothing and returns its result.
+        """
+        result = self.poll(handle)
+        arm = handle.arm
+        pending = self._pending[arm]
+        if pending is not None and pending.handle.id == handle.id:
+            self._pending[arm] = None
+            self._finish_result(pending, Status.CANCELLED, Reason.CANCELLED, "cancelled")
+            return self._results[handle.id]
+        run = self._running[arm]
+        if result.done or run is None or run.handle.id != handle.id:
+            return result
+        run.gen.close()
+        self._finish(arm, Status.CANCELLED, Reason.CANCELLED, "cancelled")
+        self.stop_arm(arm)
+        return self._results[handle.id]
+
+    def step(self) -> None:
+        """Advance one control period: actions, IK, actuator commands, physics."""
+        for arm in ARMS:
+            run = self._running[arm]
+            if run is None:
+                continue
+            try:
+                next(run.gen)
+            except StopIteration as stop:
+                reason, detail = stop.value
+                status = Status.SUCCEEDED if reason is Reason.OK else Status.FAILED
+                self._finish(arm, status, reason, detail)
+            except HarvestBTError as err:
+                self._finish(arm, Status.FAILED, Reason.INVALID, str(err))
+            else:
+                if self.sim_time - run.t0 > run.primitive.timeout_s:
+                    run.gen.close()
+                    self._finish(arm, Status.FAILED, Reason.TIMEOUT, "timed out")
+                    self.stop_arm(arm)
+        self._command()
+        for _ in range(self.n_substeps):
+            mujoco.mj_step(self.model, self.data)
+        self._observe()
+
+    def run(
+        self, command_file: str | os.PathLike[str] | Any, max_sim_s: float = 600.0
+    ) -> list[Result]:
+        """Perform a command file, blocking; every primitive is checked before any moves.
+
+        Primitives are performed in file order, one at a time. A failed primitive
+        stops the run; the results list holds one result per primitive performed.
+
+        Args:
+            command_file: Path of a command file, or a :class:`CommandFile`.
+            max_sim_s: Simulated-time budget of the whole run [s].
+
+        Raises:
+            CommandFileError: The file cannot be read or fails validation (nothing
+                moved).
+        """
+        from primitives.models import CommandFile
+
+        if isinstance(command_file, CommandFile):
+            cf = command_file
+            issues = check_semantics(cf, self.profile, self.rail_position())
+            if issues:
+                raise InvalidCommandFileError("<command file>", issues)
+        else:
+            cf = load_command_file(Path(command_file), self.profile, self.rail_position())
+        results: list[Result] = []
+        t_end = self.sim_time + max_sim_s
+        for p in cf.primitives:
+            h = self.submit(p)
+            while not self.poll(h).done and self.sim_time < t_end:
+                self.step()
+            if not self.poll(h).done:
+                self.cancel(h)
+            r = self.poll(h)
+            results.append(r)
+            if not r.ok:
+                break
+        return results
+
+    # -- helpers used by the actions -------------------------------------------------
+    def rail_position(self) -> float:
+        """The base's rail position along world y [m]."""
+        return float(self.data.qpos[self._rail_q])
+
+    def actuator_id(self, name: str) -> int:
+        """Id of an actuator by name (cached)."""
+        i = self._act_ids.get(name)
+        if i is None:
+            i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+            if i < 0:
+                names = [self.model.actuator(k).name for k in range(self.model.nu)]
+                raise ExecutorError(f"actuator '{name}' does not exist. Available: {names}")
+            self._act_ids[name] = i
+        return i
+
+    def tool_range(self, actuator: str) -> tuple[float, float]:
+        """Control range of a tool actuator."""
+        lo, hi = self.model.actuator_ctrlrange[self.actuator_id(actuator)]
+        return float(lo), float(hi)
+
+    def set_tool(self, actuator: str, value: float) -> None:
+        """Command a tool actuator (clipped to its range)."""
+        lo, hi = self.tool_range(actuator)
+        self.data.ctrl[self.actuator_id(actuator)] = min(max(float(value), lo), hi)
+
+    def speed_profile(self, arm: str, scale: float) -> SpeedProfile:
+        """The arm's two-phase speed profile at ``scale`` times nominal."""
+        a = self.profile.arm(arm)
+        return SpeedProfile(nominal=a.nominal_speed_m_s, scale=scale, cap=a.max_tool_speed_m_s)
+
+    def joint_speed_limit(self, arm: str) -> np.ndarray:
+        """Joint speed limits of the arm's joints [rad/s]."""
+        from primitives.executor.ik import ARM_JOINTS
+
+        return np.array([self._speed_limits[f"{arm}/{j}"] for j in ARM_JOINTS])
+
+    def commanded_tool_pose(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
+        """Tool pose of the commanded joint positions."""
+        fk = self._fk
+        fk.qpos[:] = self.data.qpos
+        for a in ARMS:
+            fk.qpos[self.ik.arms[a].qadr] = self.q_cmd[a]
+        mujoco.mj_kinematics(self.model, fk)
+        s = self.ik.arms[arm].site
+        return fk.site_xpos[s].copy(), quat_from_matrix(fk.site_xmat[s].reshape(3, 3))
+
+    def arm_blocked(self, arm: str, margin: float = 0.005) -> bool:
+        """Whether a watched geom pair of ``arm`` is within the minimum distance + margin."""
+        geoms = set(self.ik.arms[arm].geoms)
+        fromto = np.empty(6)
+        for a, b, dmin in self.ik.pairs:
+            if a in geoms or b in geoms:
+                limit = dmin + margin
+                if mujoco.mj_geomDistance(self.model, self.data, a, b, limit, fromto) < limit:
+                    return True
+        return False
+
+    def stop_arm(self, arm: str) -> None:
+        """Decelerate the arm's commanded joints smoothly to rest, then hold."""
+        self.ctx[arm].hold()
+        v0 = self.v_cmd[arm].copy()
+        duration = max(MIN_STOP_S, STOP_TIME_PER_RAD_S * float(np.max(np.abs(v0))))
+        self._stopping[arm] = (v0, self.sim_time, duration)
+
+    def hinges_of(self, body: int) -> list[int]:
+        """Limited hinge joints of a body (a leaf's hinge)."""
+        return self.world.hinges_of(body)
+
+    def cut_points(self) -> dict[int, np.ndarray]:
+        """Cut point of every truss still attached to its plant [m]."""
+        out = {}
+        for t in self.world.trusses:
+            welds = self.world.truss_welds.get(t, [])
+            if welds and not any(self.data.eq_active[e] for e in welds):
+                continue
+            if self.world.peduncles.get(t):
+                out[t] = self.world.cut_point(self.data, t)
+        return out
+
+    def peduncle_axis(self, truss: int) -> np.ndarray:
+        """Unit axis of the truss's peduncle in the world."""
+        a, b = self.world.peduncle_segment(self.data, truss)
+        v = b - a
+        return v / np.linalg.norm(v)
+
+    def peduncle_geoms(self, truss: int) -> list[int]:
+        """Peduncle geoms of the truss."""
+        return self.world.peduncles.get(truss, [])
+
+    def leaf_geoms(self) -> list[int]:
+        """Geoms of every leaf."""
+        return self.world.leaf_geoms
+
+    def detach_truss(self, truss: int) -> None:
+        """Cut: switch off the truss's peduncle weld(s)."""
+        for e in self.world.truss_welds.get(truss, []):
+            self.data.eq_active[e] = 0
+
+    def in_place(self, place: str, body: int) -> bool:
+        """Whether ``body`` rests inside the named place (the bin's box)."""
+        box = self.world.bin_box(self.data) if place == "bin" else None
+        pos = self.data.xpos[body]
+        if box is None:
+            target = np.asarray(self.profile.places[place])
+            return bool(np.linalg.norm(pos[:2] - target[:2]) < 0.15)
+        lo, hi = box
+        return bool(np.all(pos[:2] >= lo[:2]) and np.all(pos[:2] <= hi[:2]) and pos[2] <= hi[2])
+
+    # -- internals ------------------------------------------------------------------
+    def _start(self, run: _Running) -> None:
+        run.t0 = self.sim_time
+        run.last_tcp = self.data.site_xpos[self.ik.arms[run.handle.arm].site].copy()
+        self._running[run.handle.arm] = run
+
+    def _finish(self, arm: str, status: Status, reason: Reason, detail: str) -> None:
+        run = self._running[arm]
+        if run is None:
+            return
+        self._running[arm] = None
+        self.ctx[arm].hold()
+        self._finish_result(run, status, reason, detail)
+
+    def _finish_result(self, run: _Running, status: Status, reason: Reason, detail: str) -> None:
+        self._results[run.handle.id] = self._snapshot(run, status, reason, detail)
+
+    def _snapshot(self, run: _Running, status: Status, reason: Reason, detail: str) -> Result:
+        arm = run.handle.arm
+        ctx = self.ctx[arm]
+        pos_err, ang_err = float("nan"), float("nan")
+        st = ctx.last_status
+        if st is not None and ctx.progress_target is not None:
+            pos_err, ang_err = st.position_error_m * 1000.0, st.orientation_error_deg
+        if run.handle.action == "home":
+            tcp = self.data.site_xpos[self.ik.arms[arm].site]
+            pos_err = float(np.linalg.norm(tcp - self._home_tcp(arm))) * 1000.0
+        return Result(
+            status=status,
+            reason=reason,
+            final_error_mm=pos_err,
+            orientation_error_deg=ang_err,
+            sim_duration_s=self.sim_time - run.t0,
+            path_length_m=run.path,
+            contacts=MappingProxyType(dict(run.contacts)),
+            held=self.holds.held_name(arm),
+            arm=arm,
+            action=run.handle.action,
+            detail="" if reason is Reason.OK else detail,
+        )
+
+    def _home_tcp(self, arm: str) -> np.ndarray:
+        fk = self._fk
+        fk.qpos[:] = self.data.qpos
+        fk.qpos[self.ik.arms[arm].qadr] = self.home_q[arm]
+        mujoco.mj_kinematics(self.model, fk)
+        return fk.site_xpos[self.ik.arms[arm].site].copy()
+
+    def _command(self) -> None:
+        now = self.sim_time
+        dt = self.control_dt
+        targets: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for arm in ARMS:
+            ctx = self.ctx[arm]
+            if ctx.reach is not None:
+                targets[arm] = ctx.reach.ik_target(now + dt)
+        if targets:
+            q = self.data.qpos.copy()
+            for arm in ARMS:
+                q[self.ik.arms[arm].qadr] = self.q_cmd[arm]
+            _clip_limited(self.model, q)
+            t0 = time.perf_counter()
+            v = self.ik.solve(q, targets)
+            self.ik_time_s += time.perf_counter() - t0
+            self.ik_calls += 1
+        for arm in ARMS:
+            idx = self.ik.arms[arm]
+            ctx = self.ctx[arm]
+            stop = self._stopping[arm]
+            if arm in targets:
+                qd = v[idx.dofadr]
+            elif ctx.joint_path is not None:
+                q_next = ctx.joint_command(now + dt)
+                qd = (q_next - self.q_cmd[arm]) / dt
+            elif stop is not None:
+                v0, t0, dur = stop
+                tau = min((now + dt - t0) / dur, 1.0)
+                qd = v0 * (1.0 - 3.0 * tau**2 + 2.0 * tau**3)
+                if tau >= 1.0:
+                    self._stopping[arm] = None
+                    qd = np.zeros(6)
+                    pending = self._pending[arm]
+                    if pending is not None:
+                        self._pending[arm] = None
+                        self._start(pending)
+            else:
+                qd = np.zeros(6)
+            self.v_cmd[arm] = qd
+            q_new = np.clip(self.q_cmd[arm] + qd * dt, idx.lower, idx.upper)
+            self.q_cmd[arm] = q_new
+            self.data.ctrl[idx.actuators] = q_new
+
+    def _observe(self) -> None:
+        events = self.contacts.update(self.data)
+        for arm in ARMS:
+            run = self._running[arm]
+            if run is None:
+                continue
+            tcp = self.data.site_xpos[self.ik.arms[arm].site]
+            if run.last_tcp is not None:
+                run.path += float(np.linalg.norm(tcp - run.last_tcp))
+            run.last_tcp = tcp.copy()
+            for ev in events:
+                if ev.arm is None or ev.arm == arm:
+                    run.contacts[ev.kind] += 1
+            self._results[run.handle.id] = self._snapshot(run, Status.RUNNING, Reason.OK, "")
+
+
+def _velocity_limits(model: mujoco.MjModel) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for i in range(model.nnumeric):
+        name = model.numeric(i).name
+        if name.startswith("velocity_limit/"):
+            out[name.removeprefix("velocity_limit/")] = float(model.numeric(i).data[0])
+    if not out:
+        raise ExecutorError(
+            "the model states no joint speed limits: expected <custom><numeric "
+            "name='velocity_limit/<joint>'> elements (see harvest_bt/scene/robot.py)"
+        )
+    return out
+
+
+def _robot_bodies(model: mujoco.MjModel) -> set[int]:
+    base = model.body("base").id
+    out = set()
+    for b in range(model.nbody):
+        c = b
+        while c > 0:
+            if c == base:
+                out.add(b)
+                break
+            c = int(model.body_parentid[c])
+    return out
+
+
+def _arm_reach(model: mujoco.MjModel, arm: str) -> float:
+    """Largest shoulder-to-tool distance of the arm [m] (stretched out), with 2 cm slack."""
+    d = mujoco.MjData(model)
+    from primitives.executor.ik import arm_index
+
+    idx = arm_index(model, arm)
+    d.qpos[idx.qadr] = 0.0
+    mujoco.mj_kinematics(model, d)
+    sh = d.xpos[model.body(f"{arm}/shoulder_link").id]
+    return float(np.linalg.norm(d.site_xpos[idx.site] - sh)) + 0.02
+
+
+def _clip_limited(model: mujoco.MjModel, q: np.ndarray) -> None:
+    """Clip hinge/slide joints into their range (in place), so mink's limits stay feasible."""
+    lim = model.jnt_limited.astype(bool) & (
+        (model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
+        | (model.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE)
+    )
+    adr = model.jnt_qposadr[lim]
+    rng = model.jnt_range[lim]
+    q[adr] = np.clip(q[adr], rng[:, 0] + 1e-9, rng[:, 1] - 1e-9)
+
+
+def results_as_mapping(results: Mapping[int, Result]) -> dict[int, dict[str, Any]]:
+    """Results keyed by handle id, as plain JSON (for reports)."""
+    return {k: r.to_json() for k, r in results.items()}
+
+
+__all__ = ["ArmBusyError", "Executor", "ExecutorError", "Handle", "UnknownHandleError"]
