@@ -17,6 +17,7 @@ from __future__ import annotations
 import copy
 import json
 from collections.abc import Callable
+from importlib import import_module
 from pathlib import Path
 from typing import Any
 
@@ -143,6 +144,7 @@ def command_file_schema() -> dict[str, Any]:
 SCHEMAS: dict[str, Callable[[], dict[str, Any]]] = {
     "primitive.schema.json": primitive_schema,
     "command_file.schema.json": command_file_schema,
+    "report.schema.json": lambda: import_module("harvest_bt.report").report_schema(),
 }
 
 

@@ -361,3 +361,33 @@ def fake_runtime(
         **kwargs,
     )
     return rt, world, executor, perceiver
+
+
+class FakeSimWorld:
+    """A :class:`harvest_bt.episode.SimWorld` over the fake world, for episode tests."""
+
+    def __init__(self, leaves: list[list[float]], script: dict[str, list[str]] | None = None):
+        from harvest_bt.episode import GroundTruss
+
+        self.world = FakeWorld(leaves)
+        self.executor = FakeExecutor(self.world, script)
+        self.working_positions = [0.0]
+        self.trusses = [
+            GroundTruss(
+                id=f"plant0/{t.id}",
+                difficulty="easy" if not t.leaves else "hard",
+                occlusion_ratio=t.ratio,
+                cut_point=t.cut_point,
+                position=t.position,
+            )
+            for t in self.world.trusses
+        ]
+
+    def observe(self) -> Observation:
+        return self.world.observe()
+
+    def truss_state(self, truss_id: str) -> str:
+        return next(t.state for t in self.world.trusses if f"plant0/{t.id}" == truss_id)
+
+    def make_perceiver(self, name: str) -> FakePerceiver:
+        return FakePerceiver(self.world)

@@ -19,6 +19,8 @@ from primitives._version import __version__
 COMMANDS: tuple[str, ...] = (
     "validate",
     "schema",
+    "demo",
+    "tree",
 )
 
 

@@ -1,0 +1,98 @@
+"""``harvest-bt demo``: the main job — one episode on the default scene, with a report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from harvest_bt.behaviours.trees import TREES
+from harvest_bt.episode import APPROACHES, DIFFICULTIES, PERCEIVERS, EpisodeConfig, run_episode
+from primitives.exceptions import HarvestBTError
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``demo`` sub-command."""
+    p = subparsers.add_parser(
+        "demo",
+        help="generate the default scene, run the tree to the end, write a report",
+        description="Generate the default greenhouse scene (a row with trusses of all "
+        "three difficulties, fixed seed), run the CoPickVLM tree with the colour "
+        "perceiver until the row is done, print a per-truss summary and write the report.",
+    )
+    p.add_argument("--difficulty", choices=DIFFICULTIES, default="mixed", help="default: mixed")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--perceiver", choices=PERCEIVERS, default="color")
+    p.add_argument("--tree", choices=tuple(TREES), default="copick")
+    p.add_argument("--max-leaf-attempts", type=int, default=4)
+    p.add_argument("--approach", choices=APPROACHES, default="normal")
+    p.add_argument("--max-sim-time", type=float, default=300.0, help="[s] of simulated time")
+    p.add_argument("--report", default=None, help="write the JSON report here")
+    p.add_argument("--rrd", default=None, help="write a Rerun recording here")
+    p.add_argument("--spawn", action="store_true", help="open the Rerun viewer")
+    p.add_argument("--serve-web", action="store_true", help="serve the web viewer")
+    p.add_argument("--no-noise", action="store_true", help="sensor noise off (tests only)")
+    p.set_defaults(func=run)
+
+
+def summary(report: Any) -> str:
+    """A per-truss table and the totals."""
+    lines = [
+        f"{'truss':<16} {'class':<9} {'occl':>5} {'outcome':<10} {'reason':<24} "
+        f"{'leaf':>4} {'cycle s':>7} {'cut err mm':>10}"
+    ]
+    for t in report.trusses:
+        extra = t.model_extra or {}
+        err = extra.get("cut_error_mm")
+        cycle = "-" if t.cycle_time_s is None else f"{t.cycle_time_s:.1f}"
+        lines.append(
+            f"{t.id:<16} {t.difficulty:<9} {t.occlusion_ratio:>5.2f} {t.outcome:<10} "
+            f"{t.reason[:24]:<24} {t.leaf_attempts:>4} {cycle:>7} "
+            f"{'-' if err is None else f'{err:.1f}':>10}"
+        )
+    tot = report.totals
+    rtf = tot.sim_time_s / tot.wall_time_s if tot.wall_time_s > 0 else float("inf")
+    c = tot.collisions
+    lines.append(
+        f"harvested {tot.harvested}/{tot.trusses}; sim {tot.sim_time_s:.1f} s in "
+        f"{tot.wall_time_s:.1f} s wall ({rtf:.1f}x real time); contacts arm-arm {c.arm_arm}, "
+        f"arm-plant {c.arm_plant}, arm-fruit {c.arm_fruit}; {len(report.primitives)} primitives"
+    )
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the episode; exit 0 when it finished, 1 when it hit the time limit, 2 on error."""
+    try:
+        config = EpisodeConfig(
+            seed=args.seed,
+            difficulty=args.difficulty,
+            perceiver=args.perceiver,
+            tree=args.tree,
+            max_leaf_attempts=args.max_leaf_attempts,
+            approach=args.approach,
+            max_sim_time_s=args.max_sim_time,
+        )
+        from harvest_bt.episode import MujocoWorld
+
+        world = MujocoWorld(args.seed, args.difficulty, noise=not args.no_noise)
+        if args.rrd or args.spawn or args.serve_web:
+            print("note: the Rerun recording is not wired into demo yet", file=sys.stderr)
+        result = run_episode(world, config)
+    except HarvestBTError as exc:
+        print(f"harvest-bt demo: {exc}", file=sys.stderr)
+        return 2
+    report = result.report
+    label = (
+        " (oracle: upper bound)"
+        if getattr(world, "manifest", None) and args.perceiver == "oracle"
+        else ""
+    )
+    print(
+        f"seed {args.seed}, {args.difficulty}, perceiver {args.perceiver}{label}, tree {args.tree}"
+    )
+    print(summary(report))
+    if args.report:
+        path = report.write(args.report)
+        print(f"report: {path}")
+    return 0 if result.finished else 1

@@ -1,0 +1,352 @@
+"""One episode: scene -> executor -> perceiver -> tree ticks until done -> report.
+
+:func:`run_episode` takes a :class:`SimWorld` (what the tree needs from a simulated
+scene: the executor, a camera, the ground truth for scoring) and runs a named tree on
+it until the row is done or a simulated-time limit, then scores every ripe truss
+against the ground truth and returns the :class:`~harvest_bt.report.Report`.
+
+Scoring uses ground truth only after the run: a truss counts as ``harvested`` only
+when the tree says so *and* the simulator has it in the bin; a ripe truss the tree
+never chose is ``missed`` (``not detected``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol
+
+from harvest_bt.behaviours import blackboard
+from harvest_bt.behaviours.errors import SetupError
+from harvest_bt.behaviours.runtime import TreeRuntime
+from harvest_bt.behaviours.trees import TREES, build_tree
+from harvest_bt.report import Report
+
+DIFFICULTIES = ("easy", "moderate", "hard", "mixed")
+PERCEIVERS = ("color", "oracle", "vlm")
+APPROACHES = ("normal", "candidates", "templates")
+
+#: A perceived truss within this distance of a true one is that truss [m].
+MATCH_DISTANCE_M = 0.12
+
+
+@dataclass(frozen=True)
+class GroundTruss:
+    """Ground truth of one ripe truss, for scoring only.
+
+    Attributes:
+        id: ``plant{i}/truss{j}``.
+        difficulty: ``easy``, ``moderate`` or ``hard``.
+        occlusion_ratio: Measured occluded share of its cut-point region.
+        cut_point: True cut point [m].
+        position: Centre of its fruits [m].
+    """
+
+    id: str
+    difficulty: str
+    occlusion_ratio: float
+    cut_point: tuple[float, float, float]
+    position: tuple[float, float, float]
+
+
+class SimWorld(Protocol):
+    """What an episode needs from a simulated scene."""
+
+    executor: Any
+    trusses: list[GroundTruss]
+    working_positions: list[float]
+
+    def observe(self) -> Any:
+        """Render the head camera now (an ``Observation``)."""
+        ...
+
+    def truss_state(self, truss_id: str) -> str:
+        """``hanging``, ``held``, ``binned`` or ``dropped`` (from simulator state)."""
+        ...
+
+    def make_perceiver(self, name: str) -> Any:
+        """The perceiver named ``name`` for this scene."""
+        ...
+
+
+@dataclass
+class EpisodeConfig:
+    """Options of one episode (the ``demo`` command's options).
+
+    Attributes:
+        seed: Scene seed.
+        difficulty: ``easy``, ``moderate``, ``hard`` or ``mixed``.
+        perceiver: ``color``, ``oracle`` or ``vlm``.
+        tree: A name in :data:`harvest_bt.behaviours.trees.TREES`.
+        max_leaf_attempts: Leaf attempts per truss (>= 1).
+        approach: ``normal`` (only this one is implemented by the tree so far).
+        max_sim_time_s: Simulated-time limit [s].
+        steps_per_tick: Executor control periods per tree tick.
+    """
+
+    seed: int = 0
+    difficulty: Literal["easy", "moderate", "hard", "mixed"] = "mixed"
+    perceiver: str = "color"
+    tree: str = "copick"
+    max_leaf_attempts: int = 4
+    approach: str = "normal"
+    max_sim_time_s: float = 600.0
+    steps_per_tick: int = 5
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for label, value, valid in (
+            ("difficulty", self.difficulty, DIFFICULTIES),
+            ("perceiver", self.perceiver, PERCEIVERS),
+            ("tree", self.tree, tuple(TREES)),
+            ("approach", self.approach, APPROACHES),
+        ):
+            if value not in valid:
+                raise SetupError(f"{label} {value!r} is not valid; valid: {list(valid)}")
+        if self.approach != "normal":
+            raise SetupError(
+                f"approach {self.approach!r} is not implemented by the tree yet; valid now: "
+                "['normal']"
+            )
+        if not (isinstance(self.max_leaf_attempts, int) and self.max_leaf_attempts >= 1):
+            raise SetupError(
+                f"max_leaf_attempts must be an integer >= 1, got {self.max_leaf_attempts!r}"
+            )
+
+
+@dataclass
+class EpisodeResult:
+    """A finished episode: its report and the runtime (for tests and the recorder)."""
+
+    report: Report
+    runtime: TreeRuntime
+    finished: bool
+
+
+def _match(outcomes: dict[str, Any], truth: list[GroundTruss]) -> dict[str, tuple[str, Any]]:
+    """Pair tree outcomes with true trusses by nearest position (greedy, unique)."""
+    pairs = []
+    for key, out in outcomes.items():
+        for t in truth:
+            d = math.dist(out.position, t.position)
+            if d <= MATCH_DISTANCE_M:
+                pairs.append((d, key, t.id))
+    pairs.sort()
+    used_keys: set[str] = set()
+    matched: dict[str, tuple[str, Any]] = {}
+    for _, key, tid in pairs:
+        if key in used_keys or tid in matched:
+            continue
+        used_keys.add(key)
+        matched[tid] = (key, outcomes[key])
+    return matched
+
+
+def score_trusses(
+    world: SimWorld, outcomes: dict[str, Any]
+) -> tuple[list[dict[str, Any]], list[str]]:
+    """The report's ``trusses`` list, checked against the simulator; and unmatched ids."""
+    matched = _match(outcomes, world.trusses)
+    rows = []
+    for t in world.trusses:
+        row: dict[str, Any] = {
+            "id": t.id,
+            "difficulty": t.difficulty,
+            "occlusion_ratio": round(float(t.occlusion_ratio), 4),
+            "cut_point_true": [round(float(c), 5) for c in t.cut_point],
+            "cut_point_estimated": None,
+            "outcome": "missed",
+            "reason": "not detected",
+            "leaf_attempts": 0,
+            "cycle_time_s": None,
+        }
+        if t.id in matched:
+            key, out = matched[t.id]
+            state = world.truss_state(t.id)
+            outcome, reason = out.outcome, out.reason
+            if outcome == "harvested" and state != "binned":
+                outcome, reason = (
+                    ("dropped", "not in bin") if state == "dropped" else ("failed", "not in bin")
+                )
+            est = out.cut_point_estimated
+            row.update(
+                outcome=outcome,
+                reason=reason,
+                leaf_attempts=int(out.leaf_attempts),
+                cycle_time_s=round(float(out.cycle_time_s), 4),
+                cut_point_estimated=None if est is None else [round(float(c), 5) for c in est],
+                perceived_id=key,
+                sim_state=state,
+            )
+            if est is not None:
+                row["cut_error_mm"] = round(1000.0 * math.dist(est, t.cut_point), 2)
+        rows.append(row)
+    used = {key for key, _ in matched.values()}
+    return rows, [k for k in outcomes if k not in used]
+
+
+def run_episode(
+    world: SimWorld,
+    config: EpisodeConfig,
+    recorder: Any = None,
+    on_tick: Callable[[TreeRuntime], None] | None = None,
+) -> EpisodeResult:
+    """Run one episode to the end and build its report.
+
+    Args:
+        world: The simulated scene.
+        config: Episode options.
+        recorder: Rerun recorder handed to the nodes, or None.
+        on_tick: Called after every tick (e.g. to log the robot's pose).
+    """
+    t0 = time.perf_counter()
+    perceiver = world.make_perceiver(config.perceiver)
+    root = build_tree(config.tree, max_leaf_attempts=config.max_leaf_attempts)
+    runtime = TreeRuntime(
+        root,
+        world.executor,
+        perceiver,
+        world.observe,
+        recorder=recorder,
+        steps_per_tick=config.steps_per_tick,
+        working_positions=list(world.working_positions),
+        joint_limits=getattr(world, "joint_limits", None),
+        profile=getattr(world, "profile", None),
+    )
+    finished = False
+    while True:
+        if runtime.done:
+            finished = True
+            break
+        if runtime.clock.now() >= config.max_sim_time_s:
+            break
+        runtime.tick()
+        if on_tick is not None:
+            on_tick(runtime)
+    wall = time.perf_counter() - t0
+    rows, unmatched = score_trusses(world, blackboard.read("outcomes"))
+    guard = runtime.tree.root.children[0] if runtime.tree.root.children else None
+    report = Report.model_validate(
+        {
+            "seed": config.seed,
+            "difficulty": config.difficulty,
+            "perceiver": config.perceiver,
+            "tree": config.tree,
+            "upper_bound": bool(getattr(perceiver, "upper_bound", False)),
+            "finished": finished,
+            "trusses": rows,
+            "primitives": runtime.channel.report(),
+            "decisions": runtime.decisions.report(),
+            "totals": {
+                "sim_time_s": round(runtime.clock.now(), 4),
+                "wall_time_s": round(wall, 4),
+                "harvested": sum(r["outcome"] == "harvested" for r in rows),
+                "trusses": len(rows),
+                "collisions": runtime.channel.contacts(),
+                "ticks": runtime.clock.tick,
+                "perception_wall_s": round(runtime.decisions.perception_wall_s, 4),
+            },
+            "faults": list(getattr(guard, "faults", [])),
+            "base_moves": runtime.channel.base_moves,
+            "refused": [
+                {"tick": r.tick, "node": r.node, "problems": r.problems}
+                for r in runtime.channel.refused
+            ],
+            "unmatched": unmatched,
+        }
+    )
+    return EpisodeResult(report=report, runtime=runtime, finished=finished)
+
+
+class MujocoWorld:
+    """A generated greenhouse row, the MuJoCo + mink executor and the noisy head camera.
+
+    The perceivers see only rendered frames (the oracle, the labelled upper bound,
+    reads the manifest). Ground truth is used here only by :meth:`truss_state`, for
+    scoring after the run.
+
+    Args:
+        seed: Scene and sensor-noise seed.
+        difficulty: One class for every truss, or ``mixed`` (one easy, one moderate
+            and one hard truss, one per plant).
+        n_plants: Plants in the row (for a single class); ``mixed`` uses three.
+        plant_spacing: Distance between plants [m]; 0.2 keeps every plant within
+            reach of both arms from rail 0.
+        noise: Sensor noise on (the default) or off.
+    """
+
+    def __init__(
+        self,
+        seed: int,
+        difficulty: str = "mixed",
+        n_plants: int = 1,
+        plant_spacing: float = 0.2,
+        noise: bool = True,
+    ) -> None:
+        import numpy as np
+
+        from harvest_bt.behaviours.safety import joint_limit_monitor
+        from harvest_bt.scene import generate
+        from harvest_bt.scene.sensors import HeadCamera
+        from primitives.executor import Executor
+
+        if difficulty == "mixed":
+            classes: Any = ["easy", "moderate", "hard"]
+            n_plants = 3
+        else:
+            classes = difficulty
+        self.scene = generate(
+            seed, classes, n_plants=n_plants, trusses_per_plant=1, plant_spacing=plant_spacing
+        )
+        self.model = self.scene.model
+        self.data = self.scene.make_data()
+        self.executor = Executor(self.model, self.data)
+        self.profile = self.executor.profile
+        self.camera = HeadCamera(self.model, noise, np.random.default_rng(seed))
+        self.joint_limits = joint_limit_monitor(self.model, self.data)
+        self.working_positions = [0.0]
+        self.manifest = self.scene.manifest
+        self.trusses = [
+            GroundTruss(
+                id=t.id,
+                difficulty=str(t.difficulty),
+                occlusion_ratio=float(t.cut_occlusion),
+                cut_point=tuple(float(c) for c in t.cut_point),
+                position=tuple(float(c) for c in np.mean(np.asarray(t.fruit_centres), axis=0)),
+            )
+            for t in self.manifest.trusses
+            if t.ripeness == "ripe"
+        ]
+
+    def observe(self) -> Any:
+        """Render the head camera now."""
+        return self.camera.observe(self.data)
+
+    def truss_state(self, truss_id: str) -> str:
+        """``binned``, ``hanging``, ``dropped`` or ``held``, from the simulator."""
+        import mujoco
+
+        truth = self.manifest.truss(truss_id)
+        body = self.model.body(truss_id).id
+        if self.executor.in_place("bin", body):
+            return "binned"
+        weld = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_EQUALITY, truth.weld)
+        if weld >= 0 and self.data.eq_active[weld]:
+            return "hanging"
+        return "dropped" if self.data.xpos[body][2] < 0.5 else "held"
+
+    def make_perceiver(self, name: str) -> Any:
+        """``color`` (images only), ``oracle`` (ground truth, upper bound) or ``vlm``."""
+        from harvest_bt import perception
+
+        if name == "color":
+            return perception.ColorPerceiver()
+        if name == "oracle":
+            from harvest_bt.perception.oracle import OraclePerceiver
+
+            return OraclePerceiver(self.manifest, self.model, self.data)
+        if name == "vlm":
+            return perception.VLMPerceiver(perception.VLMConfig.from_env())
+        raise SetupError(f"perceiver {name!r} is not valid; valid: {list(PERCEIVERS)}")

@@ -1,0 +1,129 @@
+"""Episode runner and report, over the fake world (the real scene: test_episode_sim.py)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jsonschema
+import pytest
+from fakes import FakeSimWorld
+
+from harvest_bt.behaviours.errors import SetupError
+from harvest_bt.episode import EpisodeConfig, run_episode
+from harvest_bt.report import report_schema
+
+SCHEMA = Path(__file__).parent.parent / "schemas" / "report.schema.json"
+
+
+def test_report_has_exactly_the_design_keys_and_validates(tmp_path):
+    world = FakeSimWorld([[], [0.6], [0.5, 0.45]], script={"cut_and_grip": ["ok", "cut_blocked"]})
+    res = run_episode(world, EpisodeConfig(seed=3, perceiver="color"))
+    data = res.report.to_json()
+    assert {
+        "seed",
+        "difficulty",
+        "perceiver",
+        "tree",
+        "trusses",
+        "primitives",
+        "decisions",
+        "totals",
+    } <= set(data)
+    assert set(data["trusses"][0]) >= {
+        "id", "difficulty", "occlusion_ratio", "cut_point_true", "cut_point_estimated",
+        "outcome", "reason", "leaf_attempts", "cycle_time_s",
+    }  # fmt: skip
+    assert set(data["primitives"][0]) >= {
+        "tick",
+        "json",
+        "status",
+        "reason",
+        "sim_duration_s",
+        "final_error_mm",
+    }
+    assert set(data["decisions"][0]) >= {
+        "tick",
+        "node",
+        "truss",
+        "question",
+        "answer",
+        "latency_ms",
+    }
+    assert set(data["totals"]) >= {
+        "sim_time_s",
+        "wall_time_s",
+        "harvested",
+        "trusses",
+        "collisions",
+    }
+    assert set(data["totals"]["collisions"]) == {"arm_arm", "arm_plant", "arm_fruit"}
+    jsonschema.Draft202012Validator(json.loads(SCHEMA.read_text())).validate(data)
+    outcomes = {t["id"]: (t["outcome"], t["reason"]) for t in data["trusses"]}
+    assert outcomes["plant0/truss0"] == ("harvested", "")
+    assert list(outcomes.values()).count(("failed", "cut_blocked")) == 1
+    assert data["totals"]["harvested"] == 2 and data["totals"]["trusses"] == 3
+    occl = [d for d in data["decisions"] if d["question"] == "occlusion"]
+    assert all({"occluded", "ratio"} <= set(d["answer"]) for d in occl)
+    path = res.report.write(tmp_path / "r.json")
+    assert json.loads(path.read_text()) == data
+
+
+def test_report_primitives_are_what_reached_the_executor():
+    world = FakeSimWorld([[0.6], []], script={"lift": ["leaf_overstretched"]})
+    res = run_episode(world, EpisodeConfig())
+    sent = [p["json"] for p in res.report.to_json()["primitives"]]
+    assert sent == world.executor.submitted
+
+
+def test_tree_says_harvested_but_simulator_disagrees():
+    world = FakeSimWorld([[]])
+    # the fake places the truss; then something knocks it out of the bin
+    res = run_episode(world, EpisodeConfig())
+    world.world.trusses[0].state = "dropped"
+    from harvest_bt.behaviours import blackboard
+    from harvest_bt.episode import score_trusses
+
+    rows, _ = score_trusses(world, blackboard.read("outcomes"))
+    assert (rows[0]["outcome"], rows[0]["reason"]) == ("dropped", "not in bin")
+    assert res.report.trusses[0].outcome == "harvested"
+
+
+def test_undetected_truss_is_missed():
+    world = FakeSimWorld([[]])
+    world.world.trusses[0].state = "hidden"  # the fake perceiver only reports hanging ones
+    res = run_episode(world, EpisodeConfig())
+    t = res.report.trusses[0]
+    assert (t.outcome, t.reason, t.cycle_time_s) == ("missed", "not detected", None)
+
+
+def test_sim_time_limit_ends_episode():
+    world = FakeSimWorld([[0.6], [0.6], [0.6]])
+    res = run_episode(world, EpisodeConfig(max_sim_time_s=1.0))
+    assert not res.finished
+    assert res.report.totals.sim_time_s == pytest.approx(1.0, abs=0.06)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        (
+            {"difficulty": "extreme"},
+            "difficulty 'extreme' is not valid; valid: ['easy', 'moderate'",
+        ),
+        ({"perceiver": "eyes"}, "perceiver 'eyes' is not valid; valid: ['color', 'oracle', 'vlm']"),
+        ({"approach": "templates"}, "not implemented by the tree yet"),
+        ({"max_leaf_attempts": 0}, "max_leaf_attempts must be an integer >= 1"),
+    ],
+)
+def test_bad_config_is_refused_with_valid_choices(kwargs, message):
+    with pytest.raises(SetupError, match=message.replace("[", r"\[").replace("(", r"\(")):
+        EpisodeConfig(**kwargs)
+
+
+def test_report_schema_file_in_sync():
+    fresh = json.dumps(report_schema(), indent=2, ensure_ascii=False) + "\n"
+    assert SCHEMA.read_text(encoding="utf-8") == fresh, (
+        "schemas/report.schema.json is stale: run `harvest-bt schema --out schemas/`"
+    )
+    jsonschema.Draft202012Validator.check_schema(json.loads(fresh))
