@@ -1,0 +1,54 @@
+"""Scenes: the dual-arm robot, procedural greenhouse plants, the head RGB-D camera.
+
+Offscreen rendering uses EGL unless ``MUJOCO_GL`` is already set; it must be set before
+``mujoco`` is first imported, hence here.
+"""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from harvest_bt.scene.generator import CLASS_BOUNDS, Scene, generate, in_class  # noqa: E402
+from harvest_bt.scene.manifest import (  # noqa: E402
+    DIFFICULTIES,
+    Difficulty,
+    LeafTruth,
+    Manifest,
+    SceneError,
+    TrussTruth,
+)
+from harvest_bt.scene.occlusion import CUT_REGION_RADIUS, OcclusionMeasure  # noqa: E402
+from harvest_bt.scene.render import CameraRenderer, RenderError  # noqa: E402
+from harvest_bt.scene.robot import (  # noqa: E402
+    ARM_JOINTS,
+    ARMS,
+    HOME_JOINTS,
+    TOOL_RANGES,
+    VELOCITY_LIMITS,
+    build_robot_spec,
+    velocity_limits,
+)
+
+__all__ = [
+    "ARMS",
+    "ARM_JOINTS",
+    "CLASS_BOUNDS",
+    "CUT_REGION_RADIUS",
+    "DIFFICULTIES",
+    "HOME_JOINTS",
+    "TOOL_RANGES",
+    "VELOCITY_LIMITS",
+    "CameraRenderer",
+    "Difficulty",
+    "LeafTruth",
+    "Manifest",
+    "OcclusionMeasure",
+    "RenderError",
+    "Scene",
+    "SceneError",
+    "TrussTruth",
+    "build_robot_spec",
+    "generate",
+    "in_class",
+    "velocity_limits",
+]

@@ -1,0 +1,173 @@
+"""Offscreen rendering of a MuJoCo camera: RGB, depth and geom segmentation.
+
+One EGL context per process (``MUJOCO_GL=egl`` unless set otherwise) and one
+:class:`mujoco.MjrContext` per set of render assets: generated scenes differ only in
+primitive geoms, so they share a context and a new scene costs no GPU upload. Shadows
+and reflections are off for speed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+from primitives.exceptions import HarvestBTError  # noqa: E402
+
+
+class RenderError(HarvestBTError):
+    """A camera could not be rendered (unknown camera, image too large, no GL)."""
+
+
+_GL: dict[str, object] = {}
+_CONTEXTS: dict[str, mujoco.MjrContext] = {}
+
+
+def _gl_context(width: int, height: int) -> None:
+    if "ctx" not in _GL:
+        ctx = mujoco.GLContext(max(width, 640), max(height, 480))
+        ctx.make_current()
+        _GL["ctx"] = ctx
+
+
+def _asset_signature(model: mujoco.MjModel) -> str:
+    h = hashlib.sha1()
+    for arr in (
+        model.tex_data,
+        model.tex_width,
+        model.tex_height,
+        model.mesh_vert,
+        model.mesh_face,
+        model.hfield_data,
+        np.array([model.nskin, model.nflex, model.vis.global_.offwidth]),
+        np.array([model.vis.global_.offheight, model.vis.quality.shadowsize]),
+    ):
+        h.update(np.ascontiguousarray(arr).tobytes())
+    return h.hexdigest()
+
+
+def _mjr_context(model: mujoco.MjModel) -> mujoco.MjrContext:
+    key = _asset_signature(model)
+    con = _CONTEXTS.get(key)
+    if con is None:
+        con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_50)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, con)
+        _CONTEXTS[key] = con
+    return con
+
+
+class CameraRenderer:
+    """Renders one named camera of a model to numpy arrays.
+
+    Args:
+        model: The compiled model.
+        camera: Camera name.
+        width: Image width in [px].
+        height: Image height in [px].
+
+    Raises:
+        RenderError: unknown camera or an image larger than the offscreen buffer.
+    """
+
+    def __init__(self, model: mujoco.MjModel, camera: str, width: int, height: int) -> None:
+        cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        if cam_id < 0:
+            names = [model.camera(i).name for i in range(model.ncam)]
+            raise RenderError(f"camera '{camera}' does not exist. Available cameras: {names}")
+        off = (model.vis.global_.offwidth, model.vis.global_.offheight)
+        if width > off[0] or height > off[1]:
+            raise RenderError(
+                f"image {width}x{height} exceeds the offscreen buffer {off[0]}x{off[1]} "
+                "(visual/global offwidth, offheight)"
+            )
+        _gl_context(width, height)
+        self.model = model
+        self.width = width
+        self.height = height
+        self.camera_id = cam_id
+        self._con = _mjr_context(model)
+        self._scene = mujoco.MjvScene(model, maxgeom=max(1000, 2 * model.ngeom))
+        self._cam = mujoco.MjvCamera()
+        self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._cam.fixedcamid = cam_id
+        self._pert = mujoco.MjvPerturb()
+        self._viewport = mujoco.MjrRect(0, 0, width, height)
+        self._rgb = np.zeros((height, width, 3), dtype=np.uint8)
+        self._depth = np.zeros((height, width), dtype=np.float32)
+        extent = model.stat.extent
+        self._near = model.vis.map.znear * extent
+        self._far = model.vis.map.zfar * extent
+
+    def _render(self, data: mujoco.MjData, option: mujoco.MjvOption, segment: bool) -> None:
+        mujoco.mjv_updateScene(
+            self.model,
+            data,
+            option,
+            self._pert,
+            self._cam,
+            mujoco.mjtCatBit.mjCAT_ALL,
+            self._scene,
+        )
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 0
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = int(segment)
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = int(segment)
+        mujoco.mjr_render(self._viewport, self._scene, self._con)
+        mujoco.mjr_readPixels(self._rgb, self._depth, self._viewport, self._con)
+
+    def _linear_depth(self) -> NDArray[np.float32]:
+        d = np.flipud(self._depth)
+        near, far = self._near, self._far
+        return (near / (1.0 - d * (1.0 - near / far))).astype(np.float32)
+
+    def rgbd(
+        self, data: mujoco.MjData, option: mujoco.MjvOption | None = None
+    ) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
+        """Render colour and depth in one pass.
+
+        Returns:
+            (rgb uint8 HxWx3, depth float32 HxW along the optical axis in [m]).
+        """
+        self._render(data, option or mujoco.MjvOption(), segment=False)
+        return np.flipud(self._rgb).copy(), self._linear_depth()
+
+    def segmentation(
+        self, data: mujoco.MjData, option: mujoco.MjvOption | None = None
+    ) -> tuple[NDArray[np.int32], NDArray[np.float32]]:
+        """Render geom ids and depth in one pass.
+
+        Returns:
+            (geom id int32 HxW, -1 where no geom is seen; depth float32 HxW in [m]).
+        """
+        self._render(data, option or mujoco.MjvOption(), segment=True)
+        rgb = np.flipud(self._rgb).astype(np.int32)
+        seg = rgb[..., 0] + (rgb[..., 1] << 8) + (rgb[..., 2] << 16) - 1
+        n = self._scene.ngeom
+        objid = np.full(n + 1, -1, dtype=np.int32)
+        for i in range(n):
+            g = self._scene.geoms[i]
+            if g.objtype == mujoco.mjtObj.mjOBJ_GEOM:
+                objid[i] = g.objid
+        seg = np.where((seg >= 0) & (seg < n), seg, n)
+        return objid[seg], self._linear_depth()
+
+    def intrinsics(self) -> tuple[float, float, float, float]:
+        """Pinhole (fx, fy, cx, cy) in [px] of the rendered image (square pixels)."""
+        fovy = np.deg2rad(self.model.cam_fovy[self.camera_id])
+        f = 0.5 * self.height / np.tan(0.5 * fovy)
+        # Pixel centres at integer coordinates (OpenCV convention).
+        return f, f, 0.5 * (self.width - 1), 0.5 * (self.height - 1)
+
+    def cam_to_world(self, data: mujoco.MjData) -> NDArray[np.float64]:
+        """4x4 pose of the camera in the world, computer-vision axes (+z forward, +y down)."""
+        pose = np.eye(4)
+        rot = data.cam_xmat[self.camera_id].reshape(3, 3)
+        pose[:3, :3] = rot @ np.diag([1.0, -1.0, -1.0])
+        pose[:3, 3] = data.cam_xpos[self.camera_id]
+        return pose
