@@ -22,6 +22,8 @@ from primitives.exceptions import RecordingError
 
 _ROW_ID = "rerun.controls.RowId"
 _TIMELINES = ("tick", "sim_time", "log_time", "log_tick")
+#: Components that hold one value per row: read back unwrapped (a str, not [str]).
+_MONO = ("TextLog:text", "TextLog:level", "TextDocument:text", "TextDocument:media_type")
 
 
 @dataclass(frozen=True)
@@ -31,8 +33,8 @@ class LoggedRow:
     Attributes:
         tick: Tree tick, or None when not on the tick timeline (or static).
         sim_time: Simulated time in [s], or None.
-        value: The component's value (a list for batch components; unwrapped for
-            single-value ones such as text).
+        value: The component's value: a list (one item per instance), except text-log
+            and text-document fields, read back as one str.
         row_id: Rerun's row id (orders rows as they were logged).
     """
 
@@ -133,7 +135,7 @@ def read_recording(path: str | Path) -> Recording:
             for i, value in enumerate(values):
                 if value is None:
                     continue
-                if isinstance(value, list) and len(value) == 1 and isinstance(value[0], str):
+                if name in _MONO and isinstance(value, list) and len(value) == 1:
                     value = value[0]
                 grouped[(entity, name)].append(
                     LoggedRow(
