@@ -32,7 +32,7 @@ from harvest_bt.perception.answers import (
     TrussRef,
 )
 from harvest_bt.perception.errors import PerceptionError
-from harvest_bt.perception.geometry import backproject, px_per_m, window_depth
+from harvest_bt.perception.geometry import backproject, px_per_m
 from harvest_bt.perception.grasp_score import GraspScoreWeights, leaf_grasp_score
 from harvest_bt.perception.observation import Observation
 from harvest_bt.perception.segmentation import (
@@ -54,7 +54,9 @@ class ColorConfig:
     Attributes:
         red: HSV band of ripe fruit.
         leaf: HSV band of leaves (the paper's rule by default).
-        stem: HSV band of stem and peduncle (must not overlap ``leaf``).
+        peduncle: HSV band of peduncle and rachis (dark green; inside the paper's leaf
+            hue range, told apart by lower saturation and value); removed from leaves.
+        stem: HSV band of the main stem (brown); removed from leaves.
         min_fruit_px: Smallest red component kept in [px].
         min_leaf_px: Smallest leaf component kept in [px].
         group_gap_m: Red blobs closer than this (in the image, scaled by depth) join
@@ -68,7 +70,10 @@ class ColorConfig:
         occluded_ratio: Q1 says occluded when the ratio reaches this.
         peduncle_radius_m: Surface-to-axis depth offset of the peduncle in [m].
         min_peduncle_px: Fewest stem pixels in the region to trust them in [px].
-        cut_above_m: Cut this far above the lowest peduncle pixel found in [m].
+        peduncle_fit_m: Peduncle points within this of its top are fitted in [m].
+        peduncle_length_m: Nominal peduncle length in [m] (scenes: 0.06-0.08).
+        cut_fraction: Cut point position along the peduncle from the stem, 0..1.
+        stem_radius_m: Radius of the main stem in [m].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
         depth_window_px: Half size of the depth median window in [px].
@@ -77,7 +82,8 @@ class ColorConfig:
 
     red: HueBand = RED_BAND
     leaf: HueBand = LEAF_BAND
-    stem: HueBand = field(default_factory=lambda: HueBand(43, 90, 40, 25))
+    peduncle: HueBand = field(default_factory=lambda: HueBand(30, 46, 40, 40, 186, 135))
+    stem: HueBand = field(default_factory=lambda: HueBand(10, 30, 60, 35, 255, 125))
     min_fruit_px: int = 30
     min_leaf_px: int = 60
     group_gap_m: float = 0.02
@@ -90,7 +96,10 @@ class ColorConfig:
     occluded_ratio: float = 0.05
     peduncle_radius_m: float = 0.004
     min_peduncle_px: int = 8
-    cut_above_m: float = 0.015
+    peduncle_fit_m: float = 0.04
+    peduncle_length_m: float = 0.07
+    cut_fraction: float = 0.55
+    stem_radius_m: float = 0.011
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.03)
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
@@ -109,6 +118,7 @@ class _Seg:
 
     red: NDArray[np.bool_]
     leaf: NDArray[np.bool_]
+    peduncle: NDArray[np.bool_]
     stem: NDArray[np.bool_]
     valid: NDArray[np.bool_]
 
@@ -185,9 +195,10 @@ class ColorPerceiver:
         hsv = to_hsv(obs.rgb)
         valid = np.isfinite(obs.depth) & (obs.depth > 0)
         red = refine(c.red.mask(hsv), 3, 5) & valid
-        leaf = refine(c.leaf.mask(hsv), 3, 5)
-        stem = c.stem.mask(hsv) & ~leaf & ~red
-        seg = _Seg(red, leaf, stem, valid)
+        peduncle = c.peduncle.mask(hsv) & ~red
+        stem = c.stem.mask(hsv) & ~red
+        leaf = refine(c.leaf.mask(hsv) & ~peduncle & ~stem, 3, 5)
+        seg = _Seg(red, leaf, peduncle & ~leaf, stem, valid)
         self._cache = (id(obs), obs, seg)
         return seg
 
@@ -416,65 +427,122 @@ class ColorPerceiver:
 
     # -- Q3 -------------------------------------------------------------------------
 
+    def _peduncle_points(
+        self, obs: Observation, seg: _Seg, g: _Group
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """3D points (axis, not surface) of peduncle-coloured pixels above the truss."""
+        c = self.config
+        s = px_per_m(obs, g.depth)
+        h, w = seg.peduncle.shape
+        u0 = max(0, int(g.box[0] - 0.08 * s))
+        u1 = min(w, int(g.box[2] + 0.08 * s))
+        v0 = max(0, int(g.box[1] - c.region_height_m * 2.0 * s))
+        v1 = min(h, int(g.box[1] + 0.02 * s))
+        mask = np.zeros_like(seg.peduncle)
+        near = seg.valid & (np.abs(obs.depth - g.depth) < c.group_depth_m)
+        mask[v0:v1, u0:u1] = (seg.peduncle & near)[v0:v1, u0:u1]
+        labels, blobs = components(mask, c.min_peduncle_px)
+        # The peduncle/rachis strand: the component reaching nearest the fruit's top.
+        best, best_d = None, np.inf
+        for b in blobs:
+            d = max(0, g.box[1] - b.box[3]) + max(0, b.box[0] - g.box[2], g.box[0] - b.box[2])
+            if d < best_d:
+                best, best_d = b, d
+        if best is None:
+            return np.zeros((0, 3)), np.zeros((0, 2)), mask
+        strand = labels == best.label
+        vv, uu = np.nonzero(strand)
+        z = obs.depth[vv, uu].astype(float) + c.peduncle_radius_m
+        k = obs.intrinsics
+        cam = np.stack([(uu - k.cx) * z / k.fx, (vv - k.cy) * z / k.fy, z, np.ones_like(z)])
+        pts = (obs.cam_to_world @ cam)[:3].T
+        return pts, np.stack([uu, vv], 1).astype(float), strand
+
+    def _stem_axis(
+        self, obs: Observation, seg: _Seg, u: float, v: float
+    ) -> NDArray[np.float64] | None:
+        """World (x, y) of the main stem's axis near a pixel, from brown stem pixels."""
+        c = self.config
+        h, w = seg.stem.shape
+        r = 40
+        sl = (
+            slice(max(0, int(v) - r), min(h, int(v) + r)),
+            slice(max(0, int(u) - r), min(w, int(u) + r)),
+        )
+        m = seg.stem[sl] & seg.valid[sl]
+        if m.sum() < c.min_peduncle_px:
+            return None
+        vv, uu = np.nonzero(m)
+        z = obs.depth[sl][m].astype(float)
+        zm = float(np.median(z))
+        keep = np.abs(z - zm) < 0.05
+        if keep.sum() < c.min_peduncle_px:
+            return None
+        uc = float(np.median(uu[keep])) + sl[1].start
+        vc = float(np.median(vv[keep])) + sl[0].start
+        p = obs.pixel_to_world(uc, vc, zm + c.stem_radius_m)
+        return p[:2]
+
     def cut_point(self, obs: Observation, truss: TrussRef) -> CutPointAnswer:
-        """Q3: from stem/peduncle pixels above the truss, else the truss top + offset."""
+        """Q3: a 3D line fitted to peduncle pixels above the truss, anchored at the stem.
+
+        The peduncle leaves the stem towards the camera; the cut point lies
+        ``cut_fraction`` of the nominal peduncle length along it from the stem. Without
+        a visible peduncle: the truss top plus ``fallback_offset_m``.
+        """
         t0 = time.perf_counter()
         c = self.config
         seg = self._seg(obs)
         g = self._locate(obs, seg, truss, "cut_point")
-        region = self._region(obs, g)
-        u0, v0, u1, v1 = region
-        s = px_per_m(obs, g.depth)
-        near = seg.valid & (np.abs(obs.depth - g.depth) < c.group_depth_m)
-        ped = (seg.stem & near)[v0:v1, u0:u1]
-        n = int(ped.sum())
+        pts, pix, strand = self._peduncle_points(obs, seg, g)
         ev: dict[str, Any] = {
             "perceiver": self.name,
             "truss_box": g.box,
-            "region": region,
-            "peduncle_px": n,
-            "stem_band": c.stem.to_json(),
+            "peduncle_px": len(pts),
+            "peduncle_band": c.peduncle.to_json(),
         }
         axis = None
-        if n >= c.min_peduncle_px:
-            vv, uu = np.nonzero(ped)
-            vv = vv + v0
-            uu = uu + u0
-            v_low = float(vv.max())
-            v_cut = max(float(vv.min()), v_low - c.cut_above_m * s)
-            rows = np.abs(vv - v_cut) <= 1.5
-            u_cut = float(np.median(uu[rows])) if rows.any() else float(np.median(uu))
-            mask = np.zeros_like(seg.stem)
-            mask[v0:v1, u0:u1] = ped
-            d = window_depth(obs.depth, u_cut, v_cut, 3, mask=mask) + c.peduncle_radius_m
-            p = obs.pixel_to_world(u_cut, v_cut, d)
-            if len(uu) >= 2 and float(np.ptp(vv)) > 2:
-                pts = np.stack([uu, vv], 1).astype(float)
-                pts -= pts.mean(0)
-                _, _, vt = np.linalg.svd(pts, full_matrices=False)
-                du, dv = vt[0]
-                q = obs.pixel_to_world(u_cut + du * 10, v_cut + dv * 10, d)
-                a = q - p
-                if a[2] < 0:
-                    a = -a
-                axis = tuple(float(x) for x in a / np.linalg.norm(a))
-            pixel = (u_cut, v_cut)
-            source = "peduncle"
-        else:
+        source = "fallback_offset"
+        p = None
+        if len(pts) >= c.min_peduncle_px:
+            top = pts[np.argsort(pix[:, 1])[: max(3, len(pts) // 20)]].mean(0)
+            near = np.linalg.norm(pts - top, axis=1) < c.peduncle_fit_m
+            if near.sum() >= c.min_peduncle_px:
+                q = pts[near]
+                ctr = q.mean(0)
+                _, sv, vt = np.linalg.svd(q - ctr, full_matrices=False)
+                d = vt[0]
+                # Stem to truss: away from the stem means towards the fruit (lower).
+                if d[2] > 0:
+                    d = -d
+                ext = (q - ctr) @ d
+                anchor = ctr + d * (ext.min() - c.peduncle_radius_m)
+                stem = self._stem_axis(obs, seg, *pix[np.argmin(pix[:, 1])])
+                if stem is not None:
+                    dxy = d[:2]
+                    n2 = float(dxy @ dxy)
+                    if n2 > 1e-6:
+                        t = float((stem - ctr[:2]) @ dxy) / n2
+                        anchor = ctr + d * (t + c.stem_radius_m / np.sqrt(n2))
+                ev["stem_axis_xy"] = None if stem is None else [float(x) for x in stem]
+                p = anchor + d * c.cut_fraction * c.peduncle_length_m
+                axis = tuple(float(x) for x in d)
+                ev["fit_points"] = int(near.sum())
+                ev["fit_spread_m"] = [float(x) for x in sv / np.sqrt(len(q))]
+                source = "peduncle"
+        if p is None:
             top = obs.pixel_to_world(
                 0.5 * (g.box[0] + g.box[2]), g.box[1], g.depth + c.fruit_radius_m
             )
             p = top + np.asarray(c.fallback_offset_m)
-            uf, vf, _ = obs.world_to_pixel(p)
-            pixel = (float(uf), float(vf))
-            source = "fallback_offset"
+        u, v, _ = obs.world_to_pixel(p)
         ev["source"] = source
         return CutPointAnswer(
-            pixel=pixel,
+            pixel=(float(u), float(v)),
             point=tuple(float(x) for x in p),
             axis=axis,
             source=source,
             latency_ms=(time.perf_counter() - t0) * 1e3,
             evidence=ev,
-            images={"peduncle_mask": seg.stem & near},
+            images={"peduncle_mask": strand},
         )

@@ -1,0 +1,226 @@
+"""Accuracy and latency of a perceiver against ground truth on generated scenes.
+
+For every difficulty and seed: generate a one-plant scene, render the head camera with
+the default noise model, and ask the perceiver. Scored per ripe truss:
+
+- occlusion: precision, recall and F1 of ``occluded`` against the measured class
+  (ground truth: cut-point region occluded share >= 0.05, i.e. moderate and hard);
+- leaf grasp point (on occluded trusses): share of points whose pixel shows, in a
+  segmentation render, a leaf the manifest lists as occluding that truss;
+- cut point: 2D error (px) against the true cut point projected with the true camera
+  pose, 3D error (mm) against the manifest; easy and moderate as seen; hard with the
+  truss's occluding leaves hidden from the render (their geom group switched off),
+  standing in for the lifted leaf;
+- latency per answer (rendering excluded).
+
+Usage: ``python benchmarks/bench_perception.py --seeds 50 [--perceiver color|oracle]
+[--json out.json]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from harvest_bt.perception import ColorPerceiver, Observation, PerceptionError  # noqa: E402
+from harvest_bt.perception.oracle import OCCLUDED_RATIO, OraclePerceiver  # noqa: E402
+from harvest_bt.scene import DIFFICULTIES, generate  # noqa: E402
+from harvest_bt.scene.plant import LEAF_GROUP  # noqa: E402
+from harvest_bt.scene.sensors import HeadCamera  # noqa: E402
+
+
+def _observe(cam: HeadCamera, data: mujoco.MjData, option: mujoco.MjvOption | None) -> Observation:
+    rgb, depth = cam.renderer.rgbd(data, option)
+    pose = cam.renderer.cam_to_world(data) @ cam.calibration_error
+    return Observation(
+        cam.noise.apply_color(rgb, cam.rng),
+        cam.noise.apply_depth(depth, cam.rng),
+        cam.intrinsics,
+        pose,
+        float(data.time),
+    )
+
+
+def _match(refs, truth):
+    centre = np.mean(truth.fruit_centres, 0)
+    best = min(refs, key=lambda r: np.linalg.norm(np.asarray(r.position) - centre), default=None)
+    if best is None or np.linalg.norm(np.asarray(best.position) - centre) > 0.08:
+        return None
+    return best
+
+
+def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
+    rows: dict[str, dict] = {}
+    for diff in DIFFICULTIES:
+        r = {"tp": 0, "fp": 0, "fn": 0, "tn": 0, "found": 0, "trusses": 0, "e2d": [], "e3d": [],
+             "leaf_on": 0, "leaf_n": 0, "errors": [], "lat": {}, "cut_sources": {}}
+        for seed in range(first_seed, first_seed + seeds):
+            scene = generate(seed, diff)
+            model, man = scene.model, scene.manifest
+            data = scene.make_data()
+            cam = HeadCamera(model, True, np.random.default_rng([seed, 1]))
+            perceiver = (ColorPerceiver() if perceiver_name == "color"
+                         else OraclePerceiver(man, model, data))
+            obs = _observe(cam, data, None)
+            true_pose = cam.renderer.cam_to_world(data)
+            seg, _ = cam.renderer.segmentation(data)
+
+            def timed(q, fn, *a):
+                t0 = time.perf_counter()
+                out = fn(*a)
+                r["lat"].setdefault(q, []).append((time.perf_counter() - t0) * 1e3)
+                return out
+
+            found = timed("find_trusses", perceiver.find_trusses, obs)
+            for t in man.trusses:
+                if t.ripeness != "ripe":
+                    continue
+                r["trusses"] += 1
+                ref = _match(found.trusses, t)
+                if ref is None:
+                    r["errors"].append(f"seed {seed} {t.id}: not found")
+                    continue
+                r["found"] += 1
+                truth_occ = t.cut_occlusion >= OCCLUDED_RATIO
+                try:
+                    occ = timed("occlusion", perceiver.occlusion, obs, ref)
+                except PerceptionError as e:
+                    r["errors"].append(f"seed {seed} {t.id}: {e}")
+                    continue
+                key = ("tp" if occ.occluded else "fn") if truth_occ else ("fp" if occ.occluded else "tn")
+                r[key] += 1
+                if truth_occ:
+                    r["leaf_n"] += 1
+                    try:
+                        lp = timed("leaf_grasp_point", perceiver.leaf_grasp_point, obs, ref)
+                        u, v = (int(round(x)) for x in lp.pixel)
+                        gid = int(seg[v, u]) if 0 <= v < seg.shape[0] and 0 <= u < seg.shape[1] else -1
+                        body = model.body(int(model.geom_bodyid[gid])).name if gid >= 0 else ""
+                        r["leaf_on"] += int(body in t.occluding_leaves)
+                    except PerceptionError as e:
+                        r["errors"].append(f"seed {seed} {t.id}: {e}")
+                cut_obs, cut_ref = obs, ref
+                if diff == "hard":
+                    opt = mujoco.MjvOption()
+                    opt.geomgroup[LEAF_GROUP] = 0
+                    cut_obs = _observe(cam, data, opt)
+                    cut_ref = _match(perceiver.find_trusses(cut_obs).trusses, t) or ref
+                try:
+                    cp = timed("cut_point", perceiver.cut_point, cut_obs, cut_ref)
+                except PerceptionError as e:
+                    r["errors"].append(f"seed {seed} {t.id}: {e}")
+                    continue
+                r["cut_sources"][cp.source] = r["cut_sources"].get(cp.source, 0) + 1
+                truth = np.asarray(t.cut_point)
+                r["e3d"].append(float(np.linalg.norm(np.asarray(cp.point) - truth)) * 1e3)
+                tobs = Observation(obs.rgb, obs.depth, obs.intrinsics, true_pose)
+                tu, tv, _ = tobs.world_to_pixel(truth)
+                r["e2d"].append(float(np.hypot(cp.pixel[0] - tu, cp.pixel[1] - tv)))
+        rows[diff] = r
+    return rows
+
+
+def summarise(rows: dict) -> dict:
+    out = {}
+    for diff, r in rows.items():
+        tp, fp, fn = r["tp"], r["fp"], r["fn"]
+        prec = tp / (tp + fp) if tp + fp else float("nan")
+        rec = tp / (tp + fn) if tp + fn else float("nan")
+        acc = (tp + r["tn"]) / max(1, tp + fp + fn + r["tn"])
+        out[diff] = {
+            "trusses": r["trusses"], "found": r["found"], "accuracy": acc,
+            "tp": tp, "fp": fp, "fn": fn, "tn": r["tn"], "precision": prec, "recall": rec,
+            "cut_rmse_px": float(np.sqrt(np.mean(np.square(r["e2d"])))) if r["e2d"] else None,
+            "cut_mean_mm": float(np.mean(r["e3d"])) if r["e3d"] else None,
+            "cut_p90_mm": float(np.percentile(r["e3d"], 90)) if r["e3d"] else None,
+            "leaf_on_share": r["leaf_on"] / r["leaf_n"] if r["leaf_n"] else None,
+            "leaf_n": r["leaf_n"], "cut_sources": r["cut_sources"],
+            "latency_ms": {q: {"median": float(np.median(v)), "p95": float(np.percentile(v, 95)),
+                               "max": float(np.max(v))} for q, v in r["lat"].items()},
+            "errors": r["errors"][:10],
+        }
+    tp = sum(r["tp"] for r in rows.values())
+    fp = sum(r["fp"] for r in rows.values())
+    fn = sum(r["fn"] for r in rows.values())
+    f1 = 2 * tp / (2 * tp + fp + fn) if tp else 0.0
+    e2d = [e for r in rows.values() for e in r["e2d"]]
+    e3d = [e for r in rows.values() for e in r["e3d"]]
+    lat = [x for r in rows.values() for v in r["lat"].values() for x in v]
+    ln = sum(r["leaf_n"] for r in rows.values())
+    out["all"] = {
+        "occlusion_precision": tp / (tp + fp) if tp + fp else None,
+        "occlusion_recall": tp / (tp + fn) if tp + fn else None,
+        "occlusion_f1": f1,
+        "cut_rmse_px": float(np.sqrt(np.mean(np.square(e2d)))) if e2d else None,
+        "cut_mean_mm": float(np.mean(e3d)) if e3d else None,
+        "leaf_on_share": sum(r["leaf_on"] for r in rows.values()) / ln if ln else None,
+        "latency_median_ms": float(np.median(lat)) if lat else None,
+        "latency_p95_ms": float(np.percentile(lat, 95)) if lat else None,
+    }
+    return out
+
+
+def _f(x, fmt="{:.3f}"):
+    return "-" if x is None or (isinstance(x, float) and np.isnan(x)) else fmt.format(x)
+
+
+def table(s: dict) -> str:
+    lines = [
+        "| class | trusses | found | prec | recall | accuracy | cut 2D RMSE px | cut 3D mean mm"
+        " | leaf on occluder | latency median/p95 ms |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for diff in DIFFICULTIES:
+        r = s[diff]
+        lat = [x for v in r["latency_ms"].values() for x in (v["median"],)]
+        p95 = [v["p95"] for v in r["latency_ms"].values()]
+        lines.append(
+            f"| {diff} | {r['trusses']} | {r['found']} | {_f(r['precision'])} | {_f(r['recall'])}"
+            f" | {_f(r['accuracy'])} | {_f(r['cut_rmse_px'], '{:.2f}')} | {_f(r['cut_mean_mm'], '{:.2f}')}"
+            f" | {_f(r['leaf_on_share'])} ({r['leaf_n']}) | {_f(max(lat) if lat else None, '{:.2f}')}"
+            f"/{_f(max(p95) if p95 else None, '{:.2f}')} |"
+        )
+    a = s["all"]
+    lines.append(
+        f"\nall: occlusion P {_f(a['occlusion_precision'])} R {_f(a['occlusion_recall'])} "
+        f"F1 {_f(a['occlusion_f1'])}; cut 2D RMSE {_f(a['cut_rmse_px'], '{:.2f}')} px, "
+        f"3D mean {_f(a['cut_mean_mm'], '{:.2f}')} mm; leaf points on occluder "
+        f"{_f(a['leaf_on_share'])}; latency per answer median "
+        f"{_f(a['latency_median_ms'], '{:.2f}')} ms, p95 {_f(a['latency_p95_ms'], '{:.2f}')} ms"
+    )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=50, help="seeds per difficulty (>= 1)")
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--perceiver", choices=["color", "oracle"], default="color")
+    ap.add_argument("--json", help="write the summary here")
+    args = ap.parse_args(argv)
+    if args.seeds < 1:
+        ap.error("--seeds must be >= 1")
+    t0 = time.time()
+    s = summarise(run(args.seeds, args.perceiver, args.first_seed))
+    print(f"perceiver {args.perceiver}, {args.seeds} seeds per class, noise on, 640x480")
+    print(table(s))
+    for diff in DIFFICULTIES:
+        for e in s[diff]["errors"]:
+            print(f"  {diff}: {e}")
+    print(f"({time.time() - t0:.0f} s)")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(s, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
