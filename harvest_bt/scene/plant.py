@@ -310,6 +310,9 @@ def add_truss(spec: mujoco.MjSpec, i: int, j: int, stem: mujoco.MjsBody, g: Trus
         name1=stem.name,
         name2=name,
         solref=[0.01, 1.0],
+        # Anchor 0 and relpose quat 0: hold the compile-time pose. MjSpec's default
+        # weld data has anchor (0, 1, 0), which pulls the truss 1 m away (it fell).
+        data=[0.0] * 10 + [1.0, 0.0],
     )
 
 
