@@ -29,6 +29,9 @@ from harvest_bt.behaviours.outcome import record_outcome
 #: A joint counts as past its limit beyond this margin [rad or m].
 JOINT_LIMIT_MARGIN = 0.01
 
+#: The six arm joints per arm (tool joints such as claws rest on their limits).
+ARM_JOINT_NAMES = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
+
 
 def joint_limit_monitor(
     model: Any,
@@ -49,7 +52,8 @@ def joint_limit_monitor(
     joints = []
     for j in range(model.njnt):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or ""
-        if name.startswith(prefixes) and model.jnt_limited[j]:
+        arm_joint = name.split("/")[-1] in ARM_JOINT_NAMES
+        if name.startswith(prefixes) and arm_joint and model.jnt_limited[j]:
             joints.append((name, int(model.jnt_qposadr[j]), *model.jnt_range[j]))
 
     def check() -> list[str]:

@@ -23,7 +23,7 @@ from harvest_bt.behaviours.perceiving import PerceivingNode
 from primitives.exceptions import HarvestBTError
 
 #: Trusses closer than this to one dealt with are the same truss [m].
-SAME_TRUSS_M = 0.05
+SAME_TRUSS_M = 0.10
 
 
 class SelectTarget(PerceivingNode):
