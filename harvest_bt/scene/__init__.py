@@ -9,6 +9,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from harvest_bt.scene.generator import CLASS_BOUNDS, Scene, generate, in_class  # noqa: E402
+from harvest_bt.scene.library import default_scene, load_scene, manifest_from_dict  # noqa: E402
 from harvest_bt.scene.manifest import (  # noqa: E402
     DIFFICULTIES,
     Difficulty,
@@ -17,6 +18,7 @@ from harvest_bt.scene.manifest import (  # noqa: E402
     SceneError,
     TrussTruth,
 )
+from harvest_bt.scene.noise import NoiseError, NoiseModel  # noqa: E402
 from harvest_bt.scene.occlusion import CUT_REGION_RADIUS, OcclusionMeasure  # noqa: E402
 from harvest_bt.scene.render import CameraRenderer, RenderError  # noqa: E402
 from harvest_bt.scene.robot import (  # noqa: E402
@@ -28,6 +30,7 @@ from harvest_bt.scene.robot import (  # noqa: E402
     build_robot_spec,
     velocity_limits,
 )
+from harvest_bt.scene.sensors import HeadCamera, render_observation  # noqa: E402
 
 __all__ = [
     "ARMS",
@@ -39,6 +42,9 @@ __all__ = [
     "TOOL_RANGES",
     "VELOCITY_LIMITS",
     "CameraRenderer",
+    "HeadCamera",
+    "NoiseError",
+    "NoiseModel",
     "Difficulty",
     "LeafTruth",
     "Manifest",
@@ -48,7 +54,11 @@ __all__ = [
     "SceneError",
     "TrussTruth",
     "build_robot_spec",
+    "default_scene",
     "generate",
     "in_class",
+    "load_scene",
+    "manifest_from_dict",
+    "render_observation",
     "velocity_limits",
 ]

@@ -28,9 +28,28 @@ _GL: dict[str, object] = {}
 _CONTEXTS: dict[str, mujoco.MjrContext] = {}
 
 
+def _gl_context_class() -> type:
+    """The GL context class of ``MUJOCO_GL`` (EGL by default), whatever was imported first.
+
+    ``mujoco.GLContext`` is fixed when ``mujoco`` is first imported; when that happened
+    before ``MUJOCO_GL`` was set it is GLFW, which needs a display, so the backend's
+    own module is imported here instead.
+    """
+    backend = os.environ.get("MUJOCO_GL", "egl").lower()
+    if backend == "egl":
+        from mujoco.egl import GLContext
+
+        return GLContext
+    if backend == "osmesa":
+        from mujoco.osmesa import GLContext as OSMesaContext
+
+        return OSMesaContext
+    return mujoco.GLContext
+
+
 def _gl_context(width: int, height: int) -> None:
     if "ctx" not in _GL:
-        ctx = mujoco.GLContext(max(width, 640), max(height, 480))
+        ctx = _gl_context_class()(max(width, 640), max(height, 480))
         ctx.make_current()
         _GL["ctx"] = ctx
 

@@ -505,12 +505,12 @@
     <joint name="left/blade_coupling" joint1="left/blade_b" joint2="left/blade_a" solref="0.005"/>
     <joint name="left/claw_coupling" joint1="left/claw_b" joint2="left/claw_a" solref="0.005"/>
     <joint name="right/finger_coupling" joint1="right/finger_b" joint2="right/finger_a" solref="0.005"/>
-    <weld name="plant0/truss0/peduncle_weld" body1="plant0/stem" body2="plant0/truss0" anchor="0 1 0" solref="0.01"/>
-    <weld name="plant0/truss1/peduncle_weld" body1="plant0/stem" body2="plant0/truss1" anchor="0 1 0" solref="0.01"/>
-    <weld name="plant1/truss0/peduncle_weld" body1="plant1/stem" body2="plant1/truss0" anchor="0 1 0" solref="0.01"/>
-    <weld name="plant1/truss1/peduncle_weld" body1="plant1/stem" body2="plant1/truss1" anchor="0 1 0" solref="0.01"/>
-    <weld name="plant2/truss0/peduncle_weld" body1="plant2/stem" body2="plant2/truss0" anchor="0 1 0" solref="0.01"/>
-    <weld name="plant2/truss1/peduncle_weld" body1="plant2/stem" body2="plant2/truss1" anchor="0 1 0" solref="0.01"/>
+    <weld name="plant0/truss0/peduncle_weld" body1="plant0/stem" body2="plant0/truss0" solref="0.01"/>
+    <weld name="plant0/truss1/peduncle_weld" body1="plant0/stem" body2="plant0/truss1" solref="0.01"/>
+    <weld name="plant1/truss0/peduncle_weld" body1="plant1/stem" body2="plant1/truss0" solref="0.01"/>
+    <weld name="plant1/truss1/peduncle_weld" body1="plant1/stem" body2="plant1/truss1" solref="0.01"/>
+    <weld name="plant2/truss0/peduncle_weld" body1="plant2/stem" body2="plant2/truss0" solref="0.01"/>
+    <weld name="plant2/truss1/peduncle_weld" body1="plant2/stem" body2="plant2/truss1" solref="0.01"/>
   </equality>
 
   <actuator>
