@@ -219,7 +219,9 @@ def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
     """Reach the cut point, close blades and claws: cut only within tolerance.
 
     The truss detaches (its peduncle weld switched off) only if the blade crossing
-    point (``left/tcp``) is within :data:`CUT_TOLERANCE_M` of the peduncle's cut point,
+    point (``left/tcp``) is within :data:`CUT_TOLERANCE_M` of the peduncle's axis in
+    its cuttable span (away from the stem and the rachis, see
+    :meth:`WorldIndex.distance_to_cuttable`),
     the peduncle crosses the blades (:data:`CUT_ACROSS_COS`) and no leaf geom is
     within :data:`LEAF_BLOCK_M` of the blades' closing path; else ``cut_blocked``.
     The claws then hold the truss if its side of the peduncle passes between the claw
@@ -262,8 +264,9 @@ def _claws_around(ctx: ArmContext, truss: int, tcp_at_cut: np.ndarray, axes: np.
     """Whether the truss's side of the peduncle (cut point to end) passes the claws."""
     ex = ctx.ex
     a, b = ex.world.peduncle_segment(ex.data, truss)
-    cut = ex.world.cut_point(ex.data, truss)
-    far = a if np.linalg.norm(a - cut) > np.linalg.norm(b - cut) else b
+    origin = ex.data.xpos[truss]  # the truss body's origin is where it hangs on the stem
+    far = a if np.linalg.norm(a - origin) > np.linalg.norm(b - origin) else b
+    cut = tcp_at_cut
     claw = ex.data.site_xpos[ex.claw_site]
     for s in np.linspace(0.0, 1.0, 41):
         local = axes.T @ (cut + s * (far - cut) - claw)
@@ -279,16 +282,16 @@ def _claws_around(ctx: ArmContext, truss: int, tcp_at_cut: np.ndarray, axes: np.
 def _cut_gate(ctx: ArmContext, tcp: np.ndarray, axes: np.ndarray) -> tuple[int | None, str]:
     """The truss whose peduncle the blades would cut here, or None and why not."""
     ex = ctx.ex
-    best, best_d, best_pt = None, float("inf"), None
-    for truss, point in ex.cut_points().items():
-        d = float(np.linalg.norm(point - tcp))
+    best, best_d = None, float("inf")
+    for truss in ex.cut_points():
+        d = ex.world.distance_to_cuttable(ex.data, truss, tcp)
         if d < best_d:
-            best, best_d, best_pt = truss, d, point
+            best, best_d = truss, d
     if best is None:
         return None, "no truss in the scene"
     if best_d > CUT_TOLERANCE_M:
         return None, (
-            f"blades {best_d * 1000:.1f} mm from the nearest cut point "
+            f"blades {best_d * 1000:.1f} mm from the nearest peduncle's cuttable span "
             f"(tolerance {CUT_TOLERANCE_M * 1000:.0f} mm)"
         )
     axis = ex.peduncle_axis(best)
@@ -306,7 +309,6 @@ def _cut_gate(ctx: ArmContext, tcp: np.ndarray, axes: np.ndarray) -> tuple[int |
             if point_geom_distance(ex.model, ex.data, g, pt) < LEAF_BLOCK_M:
                 name = ex.model.geom(g).name
                 return None, f"leaf geom '{name}' is between the blades"
-    del best_pt
     return best, ""
 
 

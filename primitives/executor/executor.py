@@ -152,6 +152,16 @@ class Executor:
         self.contacts = ContactMonitor(model)
         self.claw_site = model.site("left/claw_center").id
         self._rail_q = model.jnt_qposadr[model.joint("base/rail").id]
+        # Limited hinge/slide joints, clipped into range before each IK solve so that
+        # mink's configuration limit stays feasible when physics pushes a passive
+        # joint (a leaf hinge) slightly past its range.
+        lim = model.jnt_limited.astype(bool) & (
+            (model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
+            | (model.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE)
+        )
+        self._lim_adr = model.jnt_qposadr[lim]
+        self._lim_lo = model.jnt_range[lim, 0] + 1e-9
+        self._lim_hi = model.jnt_range[lim, 1] - 1e-9
         # Hold everything where it is: the arms' and tools' current commands.
         for a in ARMS:
             data.ctrl[self.ik.arms[a].actuators] = self.q_cmd[a]
@@ -465,7 +475,7 @@ class Executor:
             q = self.data.qpos.copy()
             for arm in ARMS:
                 q[self.ik.arms[arm].qadr] = self.q_cmd[arm]
-            _clip_limited(self.model, q)
+            q[self._lim_adr] = np.clip(q[self._lim_adr], self._lim_lo, self._lim_hi)
             t0 = time.perf_counter()
             v = self.ik.solve(q, targets)
             self.ik_time_s += time.perf_counter() - t0
@@ -550,17 +560,6 @@ def _arm_reach(model: mujoco.MjModel, arm: str) -> float:
     mujoco.mj_kinematics(model, d)
     sh = d.xpos[model.body(f"{arm}/shoulder_link").id]
     return float(np.linalg.norm(d.site_xpos[idx.site] - sh)) + 0.02
-
-
-def _clip_limited(model: mujoco.MjModel, q: np.ndarray) -> None:
-    """Clip hinge/slide joints into their range (in place), so mink's limits stay feasible."""
-    lim = model.jnt_limited.astype(bool) & (
-        (model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
-        | (model.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE)
-    )
-    adr = model.jnt_qposadr[lim]
-    rng = model.jnt_range[lim]
-    q[adr] = np.clip(q[adr], rng[:, 0] + 1e-9, rng[:, 1] - 1e-9)
 
 
 def results_as_mapping(results: Mapping[int, Result]) -> dict[int, dict[str, Any]]:

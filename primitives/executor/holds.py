@@ -66,6 +66,8 @@ def add_hold_welds(spec: mujoco.MjSpec) -> int:
                 name2=body,
                 active=False,
                 solref=[0.01, 1.0],
+                # Anchor 0 (MjSpec's default is (0, 1, 0)); relpose set at attach.
+                data=[0.0] * 10 + [1.0, 0.0],
             )
             n += 1
     return n

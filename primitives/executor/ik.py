@@ -24,8 +24,10 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import mink
+import mink.limits
 import mujoco
 import numpy as np
+from mink.limits.collision_avoidance_limit import compute_contact_normal_jacobian
 
 from primitives.exceptions import HarvestBTError
 
@@ -43,7 +45,7 @@ ARMS: tuple[str, ...] = ("left", "right")
 #: Minimum distance the IK keeps between the arms and from rigid parts [m].
 MIN_DISTANCE_M: float = 0.02
 #: Distance below which a geom pair enters the collision limit [m].
-DETECTION_DISTANCE_M: float = 0.10
+DETECTION_DISTANCE_M: float = 0.05
 #: Gain of the collision-avoidance limit at the 100 Hz control rate (measured).
 COLLISION_GAIN: float = 0.05
 #: Cost of the tool position error [1/m] and orientation error [1/rad].
@@ -262,25 +264,84 @@ def collision_pairs(
     return out
 
 
-def make_collision_limit(
-    model: mujoco.MjModel,
-    pairs: Sequence[tuple[int, int]],
-    gain: float,
-    min_distance: float,
-    detection_distance: float,
-) -> mink.CollisionAvoidanceLimit:
-    """A mink collision limit over exactly ``pairs`` (bypassing its own filter)."""
-    limit = mink.CollisionAvoidanceLimit(
-        model,
-        geom_pairs=[],
-        gain=gain,
-        minimum_distance_from_collisions=min_distance,
-        collision_detection_distance=detection_distance,
-    )
-    limit.geom_id_pairs = [tuple(p) for p in pairs]
-    limit.max_num_contacts = len(limit.geom_id_pairs)
-    limit._init_broadphase(model)  # noqa: SLF001 - rebuild for the pairs set above
-    return limit
+class PairCollisionLimit(mink.CollisionAvoidanceLimit):
+    """mink's collision-avoidance limit over an explicit pair list, per-pair distances.
+
+    Differences from the parent: the pairs are given (no filter drops any), each pair
+    has its own minimum distance, only pairs that involve a driven arm are evaluated
+    (:meth:`set_driven`), and only the rows of pairs within the detection distance
+    reach the QP (the parent passes every pair, most with an infinite bound).
+
+    Args:
+        model: MuJoCo model.
+        pairs: Geom id pairs.
+        min_distances: Minimum distance of each pair [m].
+        pair_arms: For each pair, the arms whose geoms it involves.
+        gain: Gain in (0, 1]: approach speed <= gain * (d - d_min) / dt.
+        detection_distance: Pairs farther apart than this are ignored [m].
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        pairs: Sequence[tuple[int, int]],
+        min_distances: Sequence[float],
+        pair_arms: Sequence[frozenset[str]],
+        gain: float,
+        detection_distance: float,
+    ) -> None:
+        super().__init__(
+            model,
+            geom_pairs=[],
+            gain=gain,
+            minimum_distance_from_collisions=float(min(min_distances, default=0.0)),
+            collision_detection_distance=detection_distance,
+        )
+        self.geom_id_pairs = [tuple(p) for p in pairs]
+        self.max_num_contacts = len(self.geom_id_pairs)
+        self._pairs = np.array(pairs, dtype=int).reshape(-1, 2)
+        self._dmin = np.asarray(min_distances, dtype=float)
+        self._rsum = model.geom_rbound[self._pairs[:, 0]] + model.geom_rbound[self._pairs[:, 1]]
+        self._pair_arms = list(pair_arms)
+        self._active = np.ones(len(self._pairs), dtype=bool)
+        self._driven_cache: dict[frozenset[str], np.ndarray] = {}
+
+    def set_driven(self, arms: frozenset[str]) -> None:
+        """Evaluate only the pairs that involve one of ``arms``."""
+        mask = self._driven_cache.get(arms)
+        if mask is None:
+            mask = np.array([bool(pa & arms) for pa in self._pair_arms], dtype=bool)
+            self._driven_cache[arms] = mask
+        self._active = mask
+
+    def compute_qp_inequalities(
+        self, configuration: mink.Configuration, dt: float
+    ) -> mink.limits.Constraint:
+        """Rows ``-n^T J dq <= gain (d - d_min)`` of the pairs within detection range."""
+        model, data = self.model, configuration.data
+        if not len(self._pairs):
+            return mink.limits.Constraint()
+        xpos = data.geom_xpos
+        diff = xpos[self._pairs[:, 0]] - xpos[self._pairs[:, 1]]
+        bound = self._rsum + self.collision_detection_distance
+        near = self._active & (np.einsum("ij,ij->i", diff, diff) <= bound * bound)
+        rows, ub = [], []
+        for idx in np.flatnonzero(near):
+            g1, g2 = self._pairs[idx]
+            dist = mujoco.mj_geomDistance(
+                model, data, g1, g2, self.collision_detection_distance, self._fromto
+            )
+            if dist >= self.collision_detection_distance - 1e-12:
+                continue
+            row = compute_contact_normal_jacobian(
+                model, data, g1, g2, self._fromto, self._normal, self._jac1, self._jac2
+            )
+            dmin = self._dmin[idx]
+            ub.append(self.gain * (dist - dmin) / dt if dist > dmin else 0.0)
+            rows.append((-1.0 if dist >= 0 else 1.0) * row)
+        if not rows:
+            return mink.limits.Constraint()
+        return mink.limits.Constraint(G=np.array(rows), h=np.array(ub))
 
 
 class DualArmIK:
@@ -334,20 +395,24 @@ class DualArmIK:
         self.pair_groups = collision_pairs(model, self.arms)
         self.min_distances = dict(PAIR_MIN_DISTANCES)
         self.min_distances["arm_arm"] = self.min_distances["arm_rigid"] = float(min_distance)
-        self.collision_limits = {
-            kind: make_collision_limit(
-                model, pairs, collision_gain, self.min_distances[kind], detection_distance
-            )
-            for kind, pairs in self.pair_groups.items()
-            if pairs
-        }
         self.pairs = [
             (a, b, self.min_distances[k]) for k, ps in self.pair_groups.items() for a, b in ps
         ]
+        if not self.pairs:
+            raise IKError("no geom pairs for the collision limit: no arm or rigid-part geoms")
+        geom_arm = {g: arm for arm in ARMS for g in self.arms[arm].geoms}
+        self.collision_limit = PairCollisionLimit(
+            model,
+            [(a, b) for a, b, _ in self.pairs],
+            [d for _, _, d in self.pairs],
+            [frozenset(geom_arm[g] for g in (a, b) if g in geom_arm) for a, b, _ in self.pairs],
+            collision_gain,
+            detection_distance,
+        )
         self.limits: list[mink.Limit] = [
             mink.ConfigurationLimit(model),
             mink.VelocityLimit(model, {n: joint_speed_limits[n] for n in arm_joint_names}),
-            *self.collision_limits.values(),
+            self.collision_limit,
         ]
         self.min_distance = float(min_distance)
         self._freeze: dict[frozenset[str], mink.DofFreezingTask] = {}
@@ -378,7 +443,12 @@ class DualArmIK:
                 Arms not named are frozen.
         """
         cfg = self.configuration
-        cfg.update(q)
+        # Forward kinematics only (mink's update also builds the equality constraints,
+        # which no task here uses).
+        cfg.data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, cfg.data)
+        mujoco.mj_comPos(self.model, cfg.data)
+        self.collision_limit.set_driven(frozenset(targets))
         tasks: list[mink.Task] = [self.posture_task]
         for arm, (pos, quat) in targets.items():
             task = self.frame_tasks[arm]

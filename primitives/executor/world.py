@@ -15,6 +15,9 @@ import re
 import mujoco
 import numpy as np
 
+#: Fraction of the peduncle axis where a cut can happen (0 = one end, 1 = the other).
+CUTTABLE_SPAN: tuple[float, float] = (0.15, 0.85)
+
 _TRUSS = re.compile(r"^plant\d+/truss\d+$")
 _LEAF = re.compile(r"^plant\d+/leaf\d+$")
 
@@ -105,6 +108,18 @@ class WorldIndex:
         """The peduncle's cut point [m]: the middle of its axis."""
         a, b = self.peduncle_segment(data, truss)
         return 0.5 * (a + b)
+
+    def distance_to_cuttable(self, data: mujoco.MjData, truss: int, point: np.ndarray) -> float:
+        """Distance from ``point`` to the peduncle axis's cuttable span [m].
+
+        The span is the middle of the axis, :data:`CUTTABLE_SPAN` of its length: the
+        blades cannot cut at the stem or where the rachis begins.
+        """
+        a, b = self.peduncle_segment(data, truss)
+        lo, hi = CUTTABLE_SPAN
+        v = b - a
+        s = float(np.clip(np.dot(point - a, v) / float(np.dot(v, v)), lo, hi))
+        return float(np.linalg.norm(point - (a + s * v)))
 
     def bin_box(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray] | None:
         """World axis-aligned box around the bin's geoms, or None without a bin."""
