@@ -13,6 +13,7 @@ from primitives.exceptions import (
     InvalidPrimitiveError,
     UnreadableCommandFileError,
 )
+from primitives.executor import Executor, Result
 from primitives.issues import Issue
 from primitives.loader import MAX_DEPTH, MAX_FILE_BYTES, decode_json, read_json
 from primitives.models import (
@@ -50,6 +51,8 @@ __all__ = [
     "SCHEMAS",
     "Arm",
     "ArmProfile",
+    "Executor",
+    "Result",
     "CommandFile",
     "CommandFileError",
     "CutAndGrip",
