@@ -93,13 +93,13 @@ def test_every_contract_name_exists() -> None:
     for name in ("plant0/truss0/peduncle", "plant0/truss0/fruit0", "plant0/leaf0/leaflet0"):
         assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) >= 0, name
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "plant0/leaf0/hinge") >= 0
-    assert model.key("home").id == 0
+    assert model.nkey == 1 and model.key(0).name == "home"
 
 
 def test_camera_is_640x480_with_69_degree_hfov() -> None:
     model = generate(0, "easy").model
     cam = model.camera("head/rgbd")
-    assert tuple(cam.resolution) == (640, 480)
+    assert tuple(model.cam_resolution[cam.id]) == (640, 480)
     hfov = 2 * np.degrees(np.arctan(np.tan(np.radians(cam.fovy[0]) / 2) * 640 / 480))
     assert abs(hfov - 69.0) < 0.5
 
@@ -144,4 +144,5 @@ def test_left_and_right_arms_are_built_from_one_source() -> None:
     for j in ARM_JOINTS:
         left, right = model.joint(f"left/{j}"), model.joint(f"right/{j}")
         np.testing.assert_allclose(left.range, right.range)
-        np.testing.assert_allclose(model.dof_armature[left.dofadr], model.dof_armature[right.dofadr])
+        armature = model.dof_armature
+        np.testing.assert_allclose(armature[left.dofadr], armature[right.dofadr])

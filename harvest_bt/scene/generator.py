@@ -105,6 +105,7 @@ def _root_xml() -> str:
 def _base_spec() -> mujoco.MjSpec:
     spec = mujoco.MjSpec.from_string(_root_xml())
     spec.delete(spec.key("home"))
+    spec.nkey = 0  # robot.xml declares <size nkey="1"/>, which would add a blank key
     spec.modelname = "harvest_scene"
     return spec
 

@@ -3,7 +3,7 @@
 
   <option integrator="implicitfast" cone="elliptic"/>
 
-  <size nkey="2"/>
+  <size nkey="1"/>
 
   <visual>
     <quality shadowsize="0" numslices="20" numstacks="12"/>
