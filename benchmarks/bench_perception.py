@@ -60,23 +60,37 @@ def _match(refs, truth):
 def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
     rows: dict[str, dict] = {}
     for diff in DIFFICULTIES:
-        r = {"tp": 0, "fp": 0, "fn": 0, "tn": 0, "found": 0, "trusses": 0, "e2d": [], "e3d": [],
-             "leaf_on": 0, "leaf_n": 0, "errors": [], "lat": {}, "cut_sources": {}}
+        r = {
+            "tp": 0,
+            "fp": 0,
+            "fn": 0,
+            "tn": 0,
+            "found": 0,
+            "trusses": 0,
+            "e2d": [],
+            "e3d": [],
+            "leaf_on": 0,
+            "leaf_n": 0,
+            "errors": [],
+            "lat": {},
+            "cut_sources": {},
+        }
         for seed in range(first_seed, first_seed + seeds):
             scene = generate(seed, diff)
             model, man = scene.model, scene.manifest
             data = scene.make_data()
             cam = HeadCamera(model, True, np.random.default_rng([seed, 1]))
-            perceiver = (ColorPerceiver() if perceiver_name == "color"
-                         else OraclePerceiver(man, model, data))
+            perceiver = (
+                ColorPerceiver() if perceiver_name == "color" else OraclePerceiver(man, model, data)
+            )
             obs = _observe(cam, data, None)
             true_pose = cam.renderer.cam_to_world(data)
             seg, _ = cam.renderer.segmentation(data)
 
-            def timed(q, fn, *a):
+            def timed(q, fn, *a, lat=r["lat"]):
                 t0 = time.perf_counter()
                 out = fn(*a)
-                r["lat"].setdefault(q, []).append((time.perf_counter() - t0) * 1e3)
+                lat.setdefault(q, []).append((time.perf_counter() - t0) * 1e3)
                 return out
 
             found = timed("find_trusses", perceiver.find_trusses, obs)
@@ -95,14 +109,22 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
                 except PerceptionError as e:
                     r["errors"].append(f"seed {seed} {t.id}: {e}")
                     continue
-                key = ("tp" if occ.occluded else "fn") if truth_occ else ("fp" if occ.occluded else "tn")
+                key = (
+                    ("tp" if occ.occluded else "fn")
+                    if truth_occ
+                    else ("fp" if occ.occluded else "tn")
+                )
                 r[key] += 1
                 if truth_occ:
                     r["leaf_n"] += 1
                     try:
                         lp = timed("leaf_grasp_point", perceiver.leaf_grasp_point, obs, ref)
                         u, v = (int(round(x)) for x in lp.pixel)
-                        gid = int(seg[v, u]) if 0 <= v < seg.shape[0] and 0 <= u < seg.shape[1] else -1
+                        gid = (
+                            int(seg[v, u])
+                            if 0 <= v < seg.shape[0] and 0 <= u < seg.shape[1]
+                            else -1
+                        )
                         body = model.body(int(model.geom_bodyid[gid])).name if gid >= 0 else ""
                         r["leaf_on"] += int(body in t.occluding_leaves)
                     except PerceptionError as e:
@@ -136,15 +158,29 @@ def summarise(rows: dict) -> dict:
         rec = tp / (tp + fn) if tp + fn else float("nan")
         acc = (tp + r["tn"]) / max(1, tp + fp + fn + r["tn"])
         out[diff] = {
-            "trusses": r["trusses"], "found": r["found"], "accuracy": acc,
-            "tp": tp, "fp": fp, "fn": fn, "tn": r["tn"], "precision": prec, "recall": rec,
+            "trusses": r["trusses"],
+            "found": r["found"],
+            "accuracy": acc,
+            "tp": tp,
+            "fp": fp,
+            "fn": fn,
+            "tn": r["tn"],
+            "precision": prec,
+            "recall": rec,
             "cut_rmse_px": float(np.sqrt(np.mean(np.square(r["e2d"])))) if r["e2d"] else None,
             "cut_mean_mm": float(np.mean(r["e3d"])) if r["e3d"] else None,
             "cut_p90_mm": float(np.percentile(r["e3d"], 90)) if r["e3d"] else None,
             "leaf_on_share": r["leaf_on"] / r["leaf_n"] if r["leaf_n"] else None,
-            "leaf_n": r["leaf_n"], "cut_sources": r["cut_sources"],
-            "latency_ms": {q: {"median": float(np.median(v)), "p95": float(np.percentile(v, 95)),
-                               "max": float(np.max(v))} for q, v in r["lat"].items()},
+            "leaf_n": r["leaf_n"],
+            "cut_sources": r["cut_sources"],
+            "latency_ms": {
+                q: {
+                    "median": float(np.median(v)),
+                    "p95": float(np.percentile(v, 95)),
+                    "max": float(np.max(v)),
+                }
+                for q, v in r["lat"].items()
+            },
             "errors": r["errors"][:10],
         }
     tp = sum(r["tp"] for r in rows.values())
@@ -184,8 +220,9 @@ def table(s: dict) -> str:
         p95 = [v["p95"] for v in r["latency_ms"].values()]
         lines.append(
             f"| {diff} | {r['trusses']} | {r['found']} | {_f(r['precision'])} | {_f(r['recall'])}"
-            f" | {_f(r['accuracy'])} | {_f(r['cut_rmse_px'], '{:.2f}')} | {_f(r['cut_mean_mm'], '{:.2f}')}"
-            f" | {_f(r['leaf_on_share'])} ({r['leaf_n']}) | {_f(max(lat) if lat else None, '{:.2f}')}"
+            f" | {_f(r['accuracy'])} | {_f(r['cut_rmse_px'], '{:.2f}')}"
+            f" | {_f(r['cut_mean_mm'], '{:.2f}')} | {_f(r['leaf_on_share'])} ({r['leaf_n']})"
+            f" | {_f(max(lat) if lat else None, '{:.2f}')}"
             f"/{_f(max(p95) if p95 else None, '{:.2f}')} |"
         )
     a = s["all"]

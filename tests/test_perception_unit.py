@@ -25,6 +25,8 @@ from harvest_bt.perception import (
 from harvest_bt.perception.segmentation import LEAF_BAND, RED_BAND, HueBand, components, refine
 
 W, H = 640, 480
+POSE = np.eye(4)
+POSE[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]  # camera looking along world +x
 K = Intrinsics(fx=460.0, fy=460.0, cx=320.0, cy=240.0, width=W, height=H)
 
 
@@ -34,8 +36,8 @@ def hsv_rgb(h: int, s: int, v: int) -> tuple[int, int, int]:
 
 
 RED = hsv_rgb(178, 220, 200)
-LEAF = hsv_rgb(30, 170, 150)
-STEM = hsv_rgb(55, 150, 90)
+LEAF = hsv_rgb(37, 198, 165)
+STEM = hsv_rgb(40, 168, 100)
 BG = (70, 60, 50)
 
 
@@ -56,7 +58,7 @@ def scene(leaf_depth: float | None = 0.5, peduncle: bool = True) -> Observation:
     if leaf_depth is not None:
         cv2.ellipse(rgb, (322, 262), (60, 22), 0, 0, 360, LEAF, -1)
         cv2.ellipse(depth, (322, 262), (60, 22), 0, 0, 360, leaf_depth, -1)
-    return Observation(rgb, depth, K, np.eye(4), 0.0)
+    return Observation(rgb, depth, K, POSE, 0.0)
 
 
 # -- segmentation -----------------------------------------------------------------
@@ -167,7 +169,7 @@ def test_find_trusses_groups_touching_fruit():
     assert [t.id for t in a.trusses] == ["truss0", "truss1"]
     t0, t1 = a.trusses
     assert t0.box[0] <= 286 and t0.box[2] >= 359 and a.evidence["groups"][0]["blobs"] >= 1
-    assert t0.position[2] == pytest.approx(0.6 + 0.027, abs=0.003)
+    assert t0.position[0] == pytest.approx(0.6 + 0.027, abs=0.003)
     assert a.latency_ms > 0
     json.dumps(a.to_json())
 
@@ -192,7 +194,7 @@ def test_leaf_grasp_point_on_leaf():
     a = p.leaf_grasp_point(obs, t)
     u, v = (int(x) for x in a.pixel)
     assert tuple(obs.rgb[v, u]) == LEAF
-    assert a.point[2] == pytest.approx(0.5, abs=1e-6)
+    assert a.point[0] == pytest.approx(0.5, abs=1e-6)
     with pytest.raises(PerceptionError, match="no leaf in front"):
         p.leaf_grasp_point(scene(leaf_depth=None), t)
 
@@ -203,8 +205,12 @@ def test_cut_point_on_peduncle_and_fallback():
     t = p.find_trusses(obs).trusses[0]
     a = p.cut_point(obs, t)
     assert a.source == "peduncle"
-    assert abs(a.pixel[0] - 322) <= 1.5 and 250 <= a.pixel[1] <= 286
-    assert a.axis is not None and abs(a.axis[1]) > 0.99  # vertical in the image: camera y
+    # The drawn peduncle is vertical in the world: the cut point lies cut_fraction of
+    # the nominal length below its top (first row v = 248 at 0.6 m: 767 px/m).
+    c = p.config
+    expect_v = 248 + (c.cut_fraction * c.peduncle_length_m - c.peduncle_radius_m) * 460 / 0.6
+    assert abs(a.pixel[0] - 322) <= 1.5 and abs(a.pixel[1] - expect_v) <= 4
+    assert a.axis is not None and a.axis[2] < -0.99
     b = p.cut_point(scene(leaf_depth=None, peduncle=False), t)
     assert b.source == "fallback_offset"
 

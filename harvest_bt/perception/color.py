@@ -2,17 +2,25 @@
 
 It sees the images and the calibration, never simulator state:
 
-- ripe fruit: red in HSV, refined by morphology, connected components grouped into
-  trusses when their boxes touch (a gap scaled to metres by depth) and their depths
-  agree;
-- leaves: the paper's rule (hue 17-42 on OpenCV's scale, S > 40, V > 40), refined by
-  morphology and connected components; a leaf pixel occludes when it is nearer than
-  the truss by a margin (depth ordering);
-- Q1: the share of occluding leaf pixels over the expected peduncle region, a box
-  above the truss sized in metres;
+- ripe fruit: red in HSV, refined by morphology; connected components join one truss
+  when their boxes touch (a gap in metres, scaled by depth) and their depths agree;
+- leaves: the paper's rule (hue 17-42 on OpenCV's scale, S > 40, V > 40) minus the
+  darker, less saturated peduncle/rachis green and the brown stem (both inside that
+  hue range in the generated scenes, see scenes/README.md), refined by morphology and
+  connected components; a leaf pixel occludes when it is nearer than the truss by a
+  margin (depth ordering);
+- Q1: the share of occluding leaf pixels over the expected cut-point region: a box
+  beside the stem above the truss, sized in metres (the peduncle leaves the stem a few
+  centimetres above the top fruit, towards the camera);
 - Q2: argmax of the Eq. 4 stand-in over the dominant occluding leaf;
-- Q3: stem/peduncle-coloured pixels above the truss, else the truss top plus an offset;
+- Q3: a 3D line fitted to the peduncle pixels above the truss, anchored at the stem's
+  axis; the cut point ``cut_fraction`` of the nominal peduncle length along it; else
+  the truss top plus an offset;
 - pixels to world by Eq. 6 (median depth window, invalid zeros ignored).
+
+Each question works in a region of interest around the truss, so an answer costs a
+few milliseconds at 640x480. The frame's HSV image and red groups are cached per
+observation, so several questions on one frame share them.
 """
 
 from __future__ import annotations
@@ -54,7 +62,7 @@ class ColorConfig:
     Attributes:
         red: HSV band of ripe fruit.
         leaf: HSV band of leaves (the paper's rule by default).
-        peduncle: HSV band of peduncle and rachis (dark green; inside the paper's leaf
+        peduncle: HSV band of peduncle and rachis (dark green: inside the paper's leaf
             hue range, told apart by lower saturation and value); removed from leaves.
         stem: HSV band of the main stem (brown); removed from leaves.
         min_fruit_px: Smallest red component kept in [px].
@@ -63,13 +71,16 @@ class ColorConfig:
             one truss in [m].
         group_depth_m: ... and only if their depths differ by less than this in [m].
         fruit_radius_m: Typical fruit radius, surface-to-centre depth offset in [m].
-        region_height_m: Height of the expected peduncle region above the truss in [m].
-        region_width_m: Width of that region in [m].
-        region_overlap_m: How far the region reaches down into the truss box in [m].
+        region_above_m: (low, high) heights of the cut-point region above the truss
+            box's top in [m].
+        region_side_m: The region reaches this far from the stem towards the truss,
+            and ``region_back_m`` the other way, in [m].
+        region_back_m: See ``region_side_m`` [m].
+        region_width_m: Region width when no stem is seen (centred on the box) [m].
         front_margin_m: A leaf pixel occludes when nearer than the truss by this in [m].
         occluded_ratio: Q1 says occluded when the ratio reaches this.
         peduncle_radius_m: Surface-to-axis depth offset of the peduncle in [m].
-        min_peduncle_px: Fewest stem pixels in the region to trust them in [px].
+        min_peduncle_px: Fewest peduncle pixels to trust them in [px].
         peduncle_fit_m: Peduncle points within this of its top are fitted in [m].
         peduncle_length_m: Nominal peduncle length in [m] (scenes: 0.06-0.08).
         cut_fraction: Cut point position along the peduncle from the stem, 0..1.
@@ -89,9 +100,10 @@ class ColorConfig:
     group_gap_m: float = 0.02
     group_depth_m: float = 0.10
     fruit_radius_m: float = 0.027
-    region_height_m: float = 0.06
-    region_width_m: float = 0.04
-    region_overlap_m: float = 0.0
+    region_above_m: tuple[float, float] = (0.025, 0.065)
+    region_side_m: float = 0.04
+    region_back_m: float = 0.01
+    region_width_m: float = 0.05
     front_margin_m: float = 0.01
     occluded_ratio: float = 0.05
     peduncle_radius_m: float = 0.004
@@ -100,27 +112,19 @@ class ColorConfig:
     peduncle_length_m: float = 0.07
     cut_fraction: float = 0.55
     stem_radius_m: float = 0.011
-    fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.03)
+    fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.occluded_ratio <= 1.0:
             raise ValueError(f"occluded_ratio must be in [0, 1], got {self.occluded_ratio}")
-        for name in ("group_gap_m", "region_height_m", "region_width_m", "group_depth_m"):
+        for name in ("group_gap_m", "group_depth_m", "region_side_m", "region_width_m"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"ColorConfig.{name} must be > 0 m, got {getattr(self, name)}")
-
-
-@dataclass(frozen=True)
-class _Seg:
-    """Masks of one frame, computed once per observation."""
-
-    red: NDArray[np.bool_]
-    leaf: NDArray[np.bool_]
-    peduncle: NDArray[np.bool_]
-    stem: NDArray[np.bool_]
-    valid: NDArray[np.bool_]
+        lo, hi = self.region_above_m
+        if not 0 <= lo < hi:
+            raise ValueError(f"ColorConfig.region_above_m needs 0 <= low < high, got {lo}, {hi}")
 
 
 @dataclass(frozen=True)
@@ -132,15 +136,50 @@ class _Group:
     blobs: int
 
 
+@dataclass
+class _Frame:
+    """Per-observation cache: checked inputs and the ROIs computed so far."""
+
+    obs: Observation
+    trusses: TrussesAnswer | None = None
+    crops: dict[Box, _Crop] = field(default_factory=dict)
+
+
+@dataclass
+class _Crop:
+    """A crop of the frame around a truss: HSV, valid depth, red mask, red groups."""
+
+    box: Box
+    hsv: NDArray[np.uint8]
+    valid: NDArray[np.bool_]
+    red: NDArray[np.bool_]
+    groups: list[_Group]
+    depth: NDArray[np.float32]
+    roi: _Roi | None = None
+
+
+@dataclass(frozen=True)
+class _Roi:
+    """Masks of a region of interest (ROI coordinates; ``box`` gives its origin)."""
+
+    box: Box
+    leaf: NDArray[np.bool_]
+    peduncle: NDArray[np.bool_]
+    stem: NDArray[np.bool_]
+    depth: NDArray[np.float32]
+    valid: NDArray[np.bool_]
+
+
 @dataclass(frozen=True)
 class _Occ:
     group: _Group
+    roi: _Roi
     region: Box
-    truss_depth: float
+    stem_u: float | None
     ratio: float
-    front: NDArray[np.bool_]
     leaf_px_region: int
     front_px_region: int
+    front: NDArray[np.bool_]
     leaf: NDArray[np.bool_] | None
     leaf_box: Box | None
 
@@ -157,6 +196,10 @@ def _clip(box: Box, w: int, h: int) -> Box:
     return (max(0, box[0]), max(0, box[1]), min(w, box[2]), min(h, box[3]))
 
 
+def _overlap(a: Box, b: Box) -> int:
+    return max(0, min(a[2], b[2]) - max(a[0], b[0])) * max(0, min(a[3], b[3]) - max(a[1], b[1]))
+
+
 class ColorPerceiver:
     """The default perceiver: colour and depth heuristics on the RGB-D frame.
 
@@ -169,16 +212,17 @@ class ColorPerceiver:
 
     def __init__(self, config: ColorConfig | None = None) -> None:
         self.config = config or ColorConfig()
-        self._cache: tuple[int, Observation, _Seg] | None = None
+        self._frame_cache: _Frame | None = None
 
     def __repr__(self) -> str:
         return f"ColorPerceiver({self.config!r})"
 
-    # -- segmentation ---------------------------------------------------------------
+    # -- frame and ROI --------------------------------------------------------------
 
-    def _seg(self, obs: Observation) -> _Seg:
-        if self._cache is not None and self._cache[1] is obs:
-            return self._cache[2]
+    def _frame(self, obs: Observation) -> _Frame:
+        f = self._frame_cache
+        if f is not None and f.obs is obs:
+            return f
         if obs.rgb.ndim != 3 or obs.rgb.shape[2] != 3 or obs.rgb.dtype != np.uint8:
             raise PerceptionError(
                 self.name,
@@ -191,33 +235,43 @@ class ColorPerceiver:
                 "segment",
                 f"depth shape {obs.depth.shape} differs from rgb {obs.rgb.shape[:2]}",
             )
-        c = self.config
-        hsv = to_hsv(obs.rgb)
-        valid = np.isfinite(obs.depth) & (obs.depth > 0)
-        red = refine(c.red.mask(hsv), 3, 5) & valid
-        peduncle = c.peduncle.mask(hsv) & ~red
-        stem = c.stem.mask(hsv) & ~red
-        leaf = refine(c.leaf.mask(hsv) & ~peduncle & ~stem, 3, 5)
-        seg = _Seg(red, leaf, peduncle & ~leaf, stem, valid)
-        self._cache = (id(obs), obs, seg)
-        return seg
+        f = _Frame(obs)
+        self._frame_cache = f
+        return f
 
-    def _groups(self, obs: Observation, seg: _Seg) -> tuple[list[_Group], NDArray[np.int32]]:
+    def _detect(
+        self,
+        obs: Observation,
+        rgb: NDArray[np.uint8],
+        depth: NDArray[np.float32],
+        scale: int,
+        origin: tuple[int, int],
+    ) -> tuple[NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_], list[_Group]]:
+        """HSV, valid depth, red mask and red groups of an image patch.
+
+        ``scale`` is the patch's subsampling step and ``origin`` its top-left corner in
+        full-resolution pixels; groups come back in full-resolution pixels.
+        """
+        hsv = to_hsv(rgb)
+        valid = depth > 0
+        k = 3 if scale == 1 else 1
+        red = refine(self.config.red.mask(hsv), k, k + 2) & valid
+        return hsv, valid, red, self._groups(obs, red, depth, scale, origin)
+
+    def _groups(
+        self,
+        obs: Observation,
+        red: NDArray[np.bool_],
+        depth: NDArray[np.float32],
+        scale: int,
+        origin: tuple[int, int],
+    ) -> list[_Group]:
         c = self.config
-        labels, blobs = components(seg.red, c.min_fruit_px)
-        if not blobs:
-            return [], labels
-        depth = obs.depth
-        z = [
-            float(
-                np.median(
-                    depth[b.box[1] : b.box[3], b.box[0] : b.box[2]][
-                        labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label
-                    ]
-                )
-            )
-            for b in blobs
-        ]
+        labels, blobs = components(red, max(1, c.min_fruit_px // (scale * scale)))
+        z = []
+        for b in blobs:
+            sl = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
+            z.append(float(np.median(depth[sl][labels[sl] == b.label])))
         parent = list(range(len(blobs)))
 
         def find(i: int) -> int:
@@ -228,55 +282,99 @@ class ColorPerceiver:
 
         for i in range(len(blobs)):
             for j in range(i + 1, len(blobs)):
-                gap = c.group_gap_m * px_per_m(obs, min(z[i], z[j]))
+                gap = c.group_gap_m * px_per_m(obs, min(z[i], z[j])) / scale
                 if abs(z[i] - z[j]) < c.group_depth_m and _touch(blobs[i].box, blobs[j].box, gap):
                     parent[find(i)] = find(j)
         members: dict[int, list[int]] = {}
         for i in range(len(blobs)):
             members.setdefault(find(i), []).append(i)
+        ou, ov = origin
         groups = []
         for idx in members.values():
             box = blobs[idx[0]].box
             for i in idx[1:]:
                 box = _union(box, blobs[i].box)
+            box = (
+                box[0] * scale + ou,
+                box[1] * scale + ov,
+                box[2] * scale + ou,
+                box[3] * scale + ov,
+            )
             area = sum(blobs[i].area for i in idx)
             cu = sum(blobs[i].centroid[0] * blobs[i].area for i in idx) / area
             cv = sum(blobs[i].centroid[1] * blobs[i].area for i in idx) / area
             zz = float(np.median([z[i] for i in idx]))
-            groups.append(_Group(box, area, zz, (cu, cv), len(idx)))
+            groups.append(
+                _Group(box, area * scale * scale, zz, (cu * scale + ou, cv * scale + ov), len(idx))
+            )
         groups.sort(key=lambda g: g.centroid[0])
-        return groups, labels
+        return groups
 
-    def _locate(self, obs: Observation, seg: _Seg, truss: TrussRef, question: str) -> _Group:
-        groups, _ = self._groups(obs, seg)
-        best, best_overlap = None, 0
-        for g in groups:
-            b = truss.box
-            ov = max(0, min(g.box[2], b[2]) - max(g.box[0], b[0])) * max(
-                0, min(g.box[3], b[3]) - max(g.box[1], b[1])
-            )
-            if ov > best_overlap:
-                best, best_overlap = g, ov
-        if best is None:
-            u, v, d = obs.world_to_pixel(np.asarray(truss.position))
-            for g in groups:
-                if g.box[0] <= u < g.box[2] and g.box[1] <= v < g.box[3]:
-                    return g
-            raise PerceptionError(
-                self.name,
-                question,
-                f"no red fruit of truss '{truss.id}' near its box {list(truss.box)} "
-                f"({len(groups)} red groups in view)",
-            )
-        return best
+    def _crop(self, f: _Frame, truss: TrussRef) -> _Crop:
+        """The crop around a truss's box: generous enough for the region and the leaf."""
+        obs = f.obs
+        k = obs.intrinsics
+        z = obs.world_to_pixel(np.asarray(truss.position, float))[2]
+        s = px_per_m(obs, z if z > 0.05 else 0.6)
+        b = truss.box
+        box = _clip(
+            (
+                int(b[0] - 0.15 * s),
+                int(b[1] - 0.18 * s),
+                int(b[2] + 0.15 * s),
+                int(b[3] + 0.03 * s),
+            ),
+            k.width,
+            k.height,
+        )
+        if box in f.crops:
+            return f.crops[box]
+        sl = (slice(box[1], box[3]), slice(box[0], box[2]))
+        hsv, valid, red, groups = self._detect(obs, obs.rgb[sl], obs.depth[sl], 1, box[:2])
+        crop = _Crop(box, hsv, valid, red, groups, obs.depth[sl])
+        f.crops[box] = crop
+        return crop
+
+    def _locate(self, f: _Frame, truss: TrussRef, question: str) -> tuple[_Group, _Crop]:
+        crop = self._crop(f, truss)
+        best = max(crop.groups, key=lambda g: _overlap(g.box, truss.box), default=None)
+        if best is not None and _overlap(best.box, truss.box) > 0:
+            return best, crop
+        u, v, _ = f.obs.world_to_pixel(np.asarray(truss.position, float))
+        for g in crop.groups:
+            if g.box[0] <= u < g.box[2] and g.box[1] <= v < g.box[3]:
+                return g, crop
+        raise PerceptionError(
+            self.name,
+            question,
+            f"no red fruit of truss '{truss.id}' near its box {list(truss.box)} "
+            f"({len(crop.groups)} red groups around it)",
+        )
+
+    def _roi(self, crop: _Crop) -> _Roi:
+        if crop.roi is not None:
+            return crop.roi
+        c = self.config
+        hsv = crop.hsv
+        ped = c.peduncle.mask(hsv) & ~crop.red
+        stem = c.stem.mask(hsv) & ~crop.red
+        leaf = refine(c.leaf.mask(hsv) & ~ped & ~stem, 3, 5)
+        crop.roi = _Roi(crop.box, leaf, ped & ~leaf, stem, crop.depth, crop.valid)
+        return crop.roi
 
     # -- find_trusses ---------------------------------------------------------------
 
     def find_trusses(self, obs: Observation) -> TrussesAnswer:
-        """Ripe trusses in view, left to right, ids ``truss0``, ``truss1``, ..."""
+        """Ripe trusses in view, left to right, ids ``truss0``, ``truss1``, ...
+
+        Detection runs on the frame subsampled by two (boxes within about 2 px); each
+        question then re-locates its truss at full resolution.
+        """
         t0 = time.perf_counter()
-        seg = self._seg(obs)
-        groups, _ = self._groups(obs, seg)
+        f = self._frame(obs)
+        if f.trusses is not None:
+            return f.trusses
+        _, _, red, groups = self._detect(obs, obs.rgb[::2, ::2], obs.depth[::2, ::2], 2, (0, 0))
         refs = []
         for k, g in enumerate(groups):
             p = obs.pixel_to_world(
@@ -285,46 +383,68 @@ class ColorPerceiver:
             refs.append(TrussRef(f"truss{k}", g.box, tuple(float(x) for x in p)))
         ev = {
             "perceiver": self.name,
-            "red_px": int(seg.red.sum()),
+            "red_px": int(red.sum()) * 4,
             "groups": [
                 {"box": g.box, "px": g.pixels, "blobs": g.blobs, "depth_m": g.depth} for g in groups
             ],
             "red_band": self.config.red.to_json(),
             "min_fruit_px": self.config.min_fruit_px,
+            "subsample": 2,
         }
-        return TrussesAnswer(
+        f.trusses = TrussesAnswer(
             trusses=tuple(refs),
             latency_ms=(time.perf_counter() - t0) * 1e3,
             evidence=ev,
-            images={"red_mask": seg.red},
+            images={"red_mask_half": red},
         )
+        return f.trusses
 
     # -- Q1 -------------------------------------------------------------------------
 
-    def _region(self, obs: Observation, g: _Group) -> Box:
+    def _stem_u(self, roi: _Roi, g: _Group, s: float) -> float | None:
+        """Image column of the main stem above the truss (brown pixels behind it)."""
+        top = g.box[1] - roi.box[1]
+        rows = slice(max(0, int(top - 0.12 * s)), max(0, int(top)))
+        m = roi.stem[rows] & roi.valid[rows] & (roi.depth[rows] > g.depth - 0.03)
+        if m.sum() < self.config.min_peduncle_px:
+            return None
+        labels, blobs = components(m, self.config.min_peduncle_px)
+        if not blobs:
+            return None
+        return blobs[0].centroid[0] + roi.box[0]
+
+    def _region(self, obs: Observation, g: _Group, stem_u: float | None) -> Box:
         c = self.config
         s = px_per_m(obs, g.depth)
-        cu = 0.5 * (g.box[0] + g.box[2])
-        hw = 0.5 * c.region_width_m * s
         top = g.box[1]
-        box = (
-            int(round(cu - hw)),
-            int(round(top - c.region_height_m * s)),
-            int(round(cu + hw)) + 1,
-            int(round(top + c.region_overlap_m * s)) + 1,
-        )
+        v0 = top - c.region_above_m[1] * s
+        v1 = top - c.region_above_m[0] * s
+        cu = 0.5 * (g.box[0] + g.box[2])
+        if stem_u is None:
+            u0, u1 = cu - 0.5 * c.region_width_m * s, cu + 0.5 * c.region_width_m * s
+        else:
+            side = 1.0 if cu >= stem_u else -1.0
+            a = stem_u - side * c.region_back_m * s
+            b = stem_u + side * c.region_side_m * s
+            u0, u1 = min(a, b), max(a, b)
+        box = (int(round(u0)), int(round(v0)), int(round(u1)) + 1, int(round(v1)) + 1)
         return _clip(box, obs.intrinsics.width, obs.intrinsics.height)
 
     def _occ(self, obs: Observation, truss: TrussRef, question: str) -> _Occ:
         c = self.config
-        seg = self._seg(obs)
-        g = self._locate(obs, seg, truss, question)
-        region = self._region(obs, g)
-        u0, v0, u1, v1 = region
-        if u1 <= u0 or v1 <= v0:
-            raise PerceptionError(self.name, question, f"peduncle region {list(region)} is empty")
-        front = seg.leaf & seg.valid & (obs.depth < g.depth - c.front_margin_m)
-        rl = seg.leaf[v0:v1, u0:u1]
+        f = self._frame(obs)
+        g, crop = self._locate(f, truss, question)
+        roi = self._roi(crop)
+        s = px_per_m(obs, g.depth)
+        stem_u = self._stem_u(roi, g, s)
+        region = self._region(obs, g, stem_u)
+        ox, oy = roi.box[0], roi.box[1]
+        u0, v0, u1, v1 = region[0] - ox, region[1] - oy, region[2] - ox, region[3] - oy
+        if u1 <= u0 or v1 <= v0 or u0 < 0 or v0 < 0:
+            raise PerceptionError(
+                self.name, question, f"cut-point region {list(region)} is outside the image"
+            )
+        front = roi.leaf & roi.valid & (roi.depth < g.depth - c.front_margin_m)
         rf = front[v0:v1, u0:u1]
         ratio = float(rf.mean())
         labels, blobs = components(front, c.min_leaf_px)
@@ -333,19 +453,33 @@ class ColorPerceiver:
         for b in blobs:
             n = int((rlab == b.label).sum())
             if n > best:
-                best, leaf_box = n, b.box
+                best = n
+                leaf_box = (b.box[0] + ox, b.box[1] + oy, b.box[2] + ox, b.box[3] + oy)
                 leaf = labels == b.label
-        return _Occ(g, region, g.depth, ratio, front, int(rl.sum()), int(rf.sum()), leaf, leaf_box)
+        return _Occ(
+            g,
+            roi,
+            region,
+            stem_u,
+            ratio,
+            int(roi.leaf[v0:v1, u0:u1].sum()),
+            int(rf.sum()),
+            front,
+            leaf,
+            leaf_box,
+        )
 
     def occlusion(self, obs: Observation, truss: TrussRef) -> OcclusionAnswer:
-        """Q1 from the leaf mask over the expected peduncle region, leaf nearer than truss."""
+        """Q1 from the leaf mask over the expected cut-point region, leaf nearer than truss."""
         t0 = time.perf_counter()
         o = self._occ(obs, truss, "occlusion")
         occluded = o.ratio >= self.config.occluded_ratio
         ev = {
             "perceiver": self.name,
             "truss_box": o.group.box,
-            "truss_depth_m": o.truss_depth,
+            "truss_depth_m": o.group.depth,
+            "roi": o.roi.box,
+            "stem_u": o.stem_u,
             "region": o.region,
             "region_px": (o.region[2] - o.region[0]) * (o.region[3] - o.region[1]),
             "leaf_px_in_region": o.leaf_px_region,
@@ -355,9 +489,9 @@ class ColorPerceiver:
             "front_margin_m": self.config.front_margin_m,
             "leaf_band": self.config.leaf.to_json(),
         }
-        images = {"front_leaf_mask": o.front}
+        images = {"front_leaf_mask_roi": o.front}
         if o.leaf is not None:
-            images["dominant_leaf_mask"] = o.leaf
+            images["dominant_leaf_mask_roi"] = o.leaf
         return OcclusionAnswer(
             occluded=occluded,
             ratio=o.ratio,
@@ -368,51 +502,44 @@ class ColorPerceiver:
 
     # -- Q2 -------------------------------------------------------------------------
 
-    def _attachment(
-        self, seg: _Seg, leaf: NDArray[np.bool_], box: Box
-    ) -> tuple[float, float] | None:
-        """Leaf pixel nearest to stem pixels around the leaf's box (the petiole), if any."""
-        u0, v0, u1, v1 = box
-        h, w = leaf.shape
-        pad = 10
-        sl = (slice(max(0, v0 - pad), min(h, v1 + pad)), slice(max(0, u0 - pad), min(w, u1 + pad)))
-        stem = seg.stem[sl]
-        if stem.sum() < self.config.min_peduncle_px:
-            return None
-        sv, su = np.nonzero(stem)
-        lv, lu = np.nonzero(leaf[sl])
-        if len(lv) == 0:
-            return None
-        step = max(1, len(lv) // 400)
-        lv, lu = lv[::step], lu[::step]
-        d = (lu[:, None] - su[None, ::4]) ** 2 + (lv[:, None] - sv[None, ::4]) ** 2
-        i = int(np.argmin(d.min(axis=1)))
-        return (float(lu[i] + sl[1].start), float(lv[i] + sl[0].start))
-
     def leaf_grasp_point(self, obs: Observation, truss: TrussRef) -> PointAnswer:
-        """Q2: Eq. 4's argmax over the dominant occluding leaf, back-projected on it."""
+        """Q2: Eq. 4's argmax over the dominant occluding leaf, back-projected on it.
+
+        The leaf's attachment is taken as its pixel nearest the stem's column (the
+        petiole joins the stem).
+        """
         t0 = time.perf_counter()
         o = self._occ(obs, truss, "leaf_grasp_point")
         if o.leaf is None or o.leaf_box is None:
             raise PerceptionError(
                 self.name,
                 "leaf_grasp_point",
-                f"no leaf in front of the peduncle region {list(o.region)} of '{truss.id}'",
+                f"no leaf in front of the cut-point region {list(o.region)} of '{truss.id}'",
             )
-        seg = self._seg(obs)
+        ox, oy = o.roi.box[0], o.roi.box[1]
+        lb = (o.leaf_box[0] - ox, o.leaf_box[1] - oy, o.leaf_box[2] - ox, o.leaf_box[3] - oy)
+        crop = o.leaf[lb[1] : lb[3], lb[0] : lb[2]]
+        cx = ox + lb[0]
+        cy = oy + lb[1]
         u0, v0, u1, v1 = o.region
-        centre = (0.5 * (u0 + u1), 0.5 * (v0 + v1))
+        centre = (0.5 * (u0 + u1) - cx, 0.5 * (v0 + v1) - cy)
         radius = 0.5 * float(np.hypot(u1 - u0, v1 - v0))
-        att = self._attachment(seg, o.leaf, o.leaf_box)
-        gs = leaf_grasp_score(o.leaf, centre, radius, att, self.config.grasp)
-        u, v = gs.pixel
-        p = backproject(obs, u, v, self.config.depth_window_px, mask=o.leaf)
+        att = None
+        if o.stem_u is not None:
+            vv, uu = np.nonzero(crop)
+            i = int(np.argmin(np.abs(uu + cx - o.stem_u) + 0.25 * vv))
+            att = (float(uu[i]), float(vv[i]))
+        gs = leaf_grasp_score(crop, centre, radius, att, self.config.grasp)
+        u, v = gs.pixel[0] + cx, gs.pixel[1] + cy
+        full = np.zeros(obs.depth.shape, bool)
+        full[cy : cy + crop.shape[0], cx : cx + crop.shape[1]] = crop
+        p = backproject(obs, u, v, self.config.depth_window_px, mask=full)
         ev = {
             "perceiver": self.name,
             "region": o.region,
             "leaf_box": o.leaf_box,
-            "leaf_px": int(o.leaf.sum()),
-            "attachment": att,
+            "leaf_px": int(crop.sum()),
+            "attachment": None if att is None else (att[0] + cx, att[1] + cy),
             "score": gs.score,
             "room_px": gs.room_px,
             "weights": {k: getattr(self.config.grasp, k) for k in ("near", "attach", "room")},
@@ -422,106 +549,98 @@ class ColorPerceiver:
             point=tuple(float(x) for x in p),
             latency_ms=(time.perf_counter() - t0) * 1e3,
             evidence=ev,
-            images={"leaf_mask": o.leaf, "grasp_score": gs.score_map},
+            images={"leaf_mask_crop": crop, "grasp_score_crop": gs.score_map},
         )
 
     # -- Q3 -------------------------------------------------------------------------
 
-    def _peduncle_points(
-        self, obs: Observation, seg: _Seg, g: _Group
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
-        """3D points (axis, not surface) of peduncle-coloured pixels above the truss."""
+    def _strand(self, obs: Observation, roi: _Roi, g: _Group) -> NDArray[np.bool_] | None:
+        """The peduncle/rachis strand: the peduncle component reaching nearest the fruit."""
         c = self.config
-        s = px_per_m(obs, g.depth)
-        h, w = seg.peduncle.shape
-        u0 = max(0, int(g.box[0] - 0.08 * s))
-        u1 = min(w, int(g.box[2] + 0.08 * s))
-        v0 = max(0, int(g.box[1] - c.region_height_m * 2.0 * s))
-        v1 = min(h, int(g.box[1] + 0.02 * s))
-        mask = np.zeros_like(seg.peduncle)
-        near = seg.valid & (np.abs(obs.depth - g.depth) < c.group_depth_m)
-        mask[v0:v1, u0:u1] = (seg.peduncle & near)[v0:v1, u0:u1]
-        labels, blobs = components(mask, c.min_peduncle_px)
-        # The peduncle/rachis strand: the component reaching nearest the fruit's top.
+        near = roi.valid & (np.abs(roi.depth - g.depth) < c.group_depth_m)
+        labels, blobs = components(roi.peduncle & near, c.min_peduncle_px)
+        gb = (
+            g.box[0] - roi.box[0],
+            g.box[1] - roi.box[1],
+            g.box[2] - roi.box[0],
+            g.box[3] - roi.box[1],
+        )
         best, best_d = None, np.inf
         for b in blobs:
-            d = max(0, g.box[1] - b.box[3]) + max(0, b.box[0] - g.box[2], g.box[0] - b.box[2])
+            d = max(0, gb[1] - b.box[3]) + max(0, b.box[0] - gb[2], gb[0] - b.box[2])
             if d < best_d:
                 best, best_d = b, d
-        if best is None:
-            return np.zeros((0, 3)), np.zeros((0, 2)), mask
-        strand = labels == best.label
-        vv, uu = np.nonzero(strand)
-        z = obs.depth[vv, uu].astype(float) + c.peduncle_radius_m
-        k = obs.intrinsics
-        cam = np.stack([(uu - k.cx) * z / k.fx, (vv - k.cy) * z / k.fy, z, np.ones_like(z)])
-        pts = (obs.cam_to_world @ cam)[:3].T
-        return pts, np.stack([uu, vv], 1).astype(float), strand
+        return None if best is None else labels == best.label
 
     def _stem_axis(
-        self, obs: Observation, seg: _Seg, u: float, v: float
+        self, obs: Observation, roi: _Roi, u: float, v: float
     ) -> NDArray[np.float64] | None:
-        """World (x, y) of the main stem's axis near a pixel, from brown stem pixels."""
+        """World (x, y) of the main stem's axis near an ROI pixel, from brown stem pixels."""
         c = self.config
-        h, w = seg.stem.shape
+        h, w = roi.stem.shape
         r = 40
         sl = (
             slice(max(0, int(v) - r), min(h, int(v) + r)),
             slice(max(0, int(u) - r), min(w, int(u) + r)),
         )
-        m = seg.stem[sl] & seg.valid[sl]
+        m = roi.stem[sl] & roi.valid[sl]
         if m.sum() < c.min_peduncle_px:
             return None
         vv, uu = np.nonzero(m)
-        z = obs.depth[sl][m].astype(float)
+        z = roi.depth[sl][m].astype(float)
         zm = float(np.median(z))
         keep = np.abs(z - zm) < 0.05
         if keep.sum() < c.min_peduncle_px:
             return None
-        uc = float(np.median(uu[keep])) + sl[1].start
-        vc = float(np.median(vv[keep])) + sl[0].start
-        p = obs.pixel_to_world(uc, vc, zm + c.stem_radius_m)
-        return p[:2]
+        uc = float(np.median(uu[keep])) + sl[1].start + roi.box[0]
+        vc = float(np.median(vv[keep])) + sl[0].start + roi.box[1]
+        return obs.pixel_to_world(uc, vc, zm + c.stem_radius_m)[:2]
 
     def cut_point(self, obs: Observation, truss: TrussRef) -> CutPointAnswer:
         """Q3: a 3D line fitted to peduncle pixels above the truss, anchored at the stem.
 
         The peduncle leaves the stem towards the camera; the cut point lies
-        ``cut_fraction`` of the nominal peduncle length along it from the stem. Without
-        a visible peduncle: the truss top plus ``fallback_offset_m``.
+        ``cut_fraction`` of the nominal peduncle length along it from the stem's
+        surface. Without a visible peduncle: the truss top plus ``fallback_offset_m``.
         """
         t0 = time.perf_counter()
         c = self.config
-        seg = self._seg(obs)
-        g = self._locate(obs, seg, truss, "cut_point")
-        pts, pix, strand = self._peduncle_points(obs, seg, g)
+        f = self._frame(obs)
+        g, crop = self._locate(f, truss, "cut_point")
+        roi = self._roi(crop)
+        strand = self._strand(obs, roi, g)
         ev: dict[str, Any] = {
             "perceiver": self.name,
             "truss_box": g.box,
-            "peduncle_px": len(pts),
+            "roi": roi.box,
+            "peduncle_px": 0 if strand is None else int(strand.sum()),
             "peduncle_band": c.peduncle.to_json(),
         }
         axis = None
         source = "fallback_offset"
         p = None
-        if len(pts) >= c.min_peduncle_px:
-            top = pts[np.argsort(pix[:, 1])[: max(3, len(pts) // 20)]].mean(0)
+        if strand is not None:
+            vv, uu = np.nonzero(strand)
+            z = roi.depth[vv, uu].astype(float) + c.peduncle_radius_m
+            uf = uu + roi.box[0]
+            vf = vv + roi.box[1]
+            k = obs.intrinsics
+            cam = np.stack([(uf - k.cx) * z / k.fx, (vf - k.cy) * z / k.fy, z, np.ones_like(z)])
+            pts = (obs.cam_to_world @ cam)[:3].T
+            order = np.argsort(vv)
+            top = pts[order[: max(3, len(pts) // 20)]].mean(0)
             near = np.linalg.norm(pts - top, axis=1) < c.peduncle_fit_m
             if near.sum() >= c.min_peduncle_px:
                 q = pts[near]
                 ctr = q.mean(0)
                 _, sv, vt = np.linalg.svd(q - ctr, full_matrices=False)
-                d = vt[0]
-                # Stem to truss: away from the stem means towards the fruit (lower).
-                if d[2] > 0:
-                    d = -d
-                ext = (q - ctr) @ d
-                anchor = ctr + d * (ext.min() - c.peduncle_radius_m)
-                stem = self._stem_axis(obs, seg, *pix[np.argmin(pix[:, 1])])
+                d = vt[0] if vt[0][2] <= 0 else -vt[0]  # stem to truss: downwards
+                anchor = ctr + d * (float(((q - ctr) @ d).min()) - c.peduncle_radius_m)
+                stem = self._stem_axis(obs, roi, float(uu[order[0]]), float(vv[order[0]]))
                 if stem is not None:
                     dxy = d[:2]
                     n2 = float(dxy @ dxy)
-                    if n2 > 1e-6:
+                    if n2 > 1e-4:
                         t = float((stem - ctr[:2]) @ dxy) / n2
                         anchor = ctr + d * (t + c.stem_radius_m / np.sqrt(n2))
                 ev["stem_axis_xy"] = None if stem is None else [float(x) for x in stem]
@@ -544,5 +663,5 @@ class ColorPerceiver:
             source=source,
             latency_ms=(time.perf_counter() - t0) * 1e3,
             evidence=ev,
-            images={"peduncle_mask": strand},
+            images={} if strand is None else {"peduncle_mask_roi": strand},
         )

@@ -183,7 +183,9 @@ class OraclePerceiver:
             ratio=ratio,
             latency_ms=(time.perf_counter() - t0) * 1e3,
             evidence=self._evidence(
-                truss=t.id, occluding_leaves=list(leaves), source=source,
+                truss=t.id,
+                occluding_leaves=list(leaves),
+                source=source,
                 threshold=self.occluded_ratio,
             ),
         )
@@ -192,8 +194,11 @@ class OraclePerceiver:
         """Q2: the grasp point of the (first) occluding leaf."""
         t0 = time.perf_counter()
         t = self._truth(truss, "leaf_grasp_point")
-        _, leaves, source = self._measure(obs, t) if self.model is not None else (
-            0.0, tuple(t.occluding_leaves), "manifest")
+        _, leaves, source = (
+            self._measure(obs, t)
+            if self.model is not None
+            else (0.0, tuple(t.occluding_leaves), "manifest")
+        )
         if not leaves:
             raise PerceptionError(
                 self.name, "leaf_grasp_point", f"no leaf occludes '{t.id}' ({source})"

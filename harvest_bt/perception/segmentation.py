@@ -42,13 +42,16 @@ class HueBand:
                 raise ValueError(f"HueBand.{name} must be in [0, 180] (OpenCV scale), got {value}")
 
     def mask(self, hsv: NDArray[np.uint8]) -> Mask:
-        """Pixels of an HSV image inside the band."""
-        h, s, v = hsv[..., 0], hsv[..., 1], hsv[..., 2]
+        """Pixels of an HSV image inside the band (OpenCV ``inRange``, inclusive bounds)."""
+        hsv = np.ascontiguousarray(hsv)
+        lo_sv = (min(255, self.s_min + 1), min(255, self.v_min + 1))
+        hi_sv = (self.s_max, self.v_max)
         if self.hue_lo <= self.hue_hi:
-            hue_ok = (h >= self.hue_lo) & (h <= self.hue_hi)
+            m = cv2.inRange(hsv, (self.hue_lo, *lo_sv), (self.hue_hi, *hi_sv))
         else:
-            hue_ok = (h >= self.hue_lo) | (h <= self.hue_hi)
-        return hue_ok & (s > self.s_min) & (s <= self.s_max) & (v > self.v_min) & (v <= self.v_max)
+            m = cv2.inRange(hsv, (self.hue_lo, *lo_sv), (180, *hi_sv))
+            m |= cv2.inRange(hsv, (0, *lo_sv), (self.hue_hi, *hi_sv))
+        return m > 0
 
     def to_json(self) -> dict[str, int]:
         """The band as a dict."""
@@ -115,13 +118,22 @@ def components(mask: Mask, min_area: int = 1) -> tuple[NDArray[np.int32], list[B
     Returns:
         The label image (0 = background) and the kept blobs, largest first.
     """
-    n, labels, stats, cents = cv2.connectedComponentsWithStats(mask.astype(np.uint8), 8)
+    m = np.ascontiguousarray(mask, dtype=np.uint8)
+    labels = np.zeros(m.shape, np.int32)
+    rows = np.flatnonzero(m.any(1))
+    if rows.size == 0:
+        return labels, []
+    cols = np.flatnonzero(m.any(0))
+    r0, c0 = int(rows[0]), int(cols[0])
+    sub = m[r0 : int(rows[-1]) + 1, c0 : int(cols[-1]) + 1]
+    # On the bounding crop only: sparse masks label several times faster.
+    n, sub_labels, stats, cents = cv2.connectedComponentsWithStats(sub, connectivity=8)
+    labels[r0 : r0 + sub.shape[0], c0 : c0 + sub.shape[1]] = sub_labels
     blobs = []
     for i in range(1, n):
-        x, y, w, h, area = (int(s) for s in stats[i])
+        x, y, w, h, area = (int(v) for v in stats[i])
         if area >= min_area:
-            blobs.append(
-                Blob(i, area, (x, y, x + w, y + h), (float(cents[i][0]), float(cents[i][1])))
-            )
+            box = (x + c0, y + r0, x + c0 + w, y + r0 + h)
+            blobs.append(Blob(i, area, box, (float(cents[i][0]) + c0, float(cents[i][1]) + r0)))
     blobs.sort(key=lambda b: -b.area)
     return labels, blobs
