@@ -34,6 +34,7 @@ from harvest_bt.scene.manifest import (
 from harvest_bt.scene.occlusion import OcclusionMeasure, measure
 from harvest_bt.scene.render import CameraRenderer
 from harvest_bt.scene.robot import home_ctrl, home_qpos
+from primitives.executor.holds import add_hold_welds
 from primitives.resources import scenes_dir
 
 CAMERA = "head/rgbd"
@@ -209,6 +210,7 @@ def _build(
             count[t.plant] += 1
             plant.add_leaf(spec, stem_bodies[t.plant], t.plant, k, lg)
             leaf_names.append(f"plant{t.plant}/leaf{k}")
+    add_hold_welds(spec)
     model = spec.compile()
     spec.add_key(name="home", qpos=home_qpos(model).tolist(), ctrl=home_ctrl(model).tolist())
     model = spec.compile()
