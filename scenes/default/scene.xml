@@ -511,6 +511,25 @@
     <weld name="plant1/truss1/peduncle_weld" body1="plant1/stem" body2="plant1/truss1" solref="0.01"/>
     <weld name="plant2/truss0/peduncle_weld" body1="plant2/stem" body2="plant2/truss0" solref="0.01"/>
     <weld name="plant2/truss1/peduncle_weld" body1="plant2/stem" body2="plant2/truss1" solref="0.01"/>
+    <weld name="hold/right/plant0/leaf0" body1="right/hand" body2="plant0/leaf0" active="false" solref="0.01"/>
+    <weld name="hold/right/plant0/leaf1" body1="right/hand" body2="plant0/leaf1" active="false" solref="0.01"/>
+    <weld name="hold/right/plant0/leaf2" body1="right/hand" body2="plant0/leaf2" active="false" solref="0.01"/>
+    <weld name="hold/right/plant1/leaf0" body1="right/hand" body2="plant1/leaf0" active="false" solref="0.01"/>
+    <weld name="hold/right/plant1/leaf1" body1="right/hand" body2="plant1/leaf1" active="false" solref="0.01"/>
+    <weld name="hold/right/plant2/leaf0" body1="right/hand" body2="plant2/leaf0" active="false" solref="0.01"/>
+    <weld name="hold/right/plant2/leaf1" body1="right/hand" body2="plant2/leaf1" active="false" solref="0.01"/>
+    <weld name="hold/right/plant0/truss0" body1="right/hand" body2="plant0/truss0" active="false" solref="0.01"/>
+    <weld name="hold/left/plant0/truss0" body1="left/cutter" body2="plant0/truss0" active="false" solref="0.01"/>
+    <weld name="hold/right/plant0/truss1" body1="right/hand" body2="plant0/truss1" active="false" solref="0.01"/>
+    <weld name="hold/left/plant0/truss1" body1="left/cutter" body2="plant0/truss1" active="false" solref="0.01"/>
+    <weld name="hold/right/plant1/truss0" body1="right/hand" body2="plant1/truss0" active="false" solref="0.01"/>
+    <weld name="hold/left/plant1/truss0" body1="left/cutter" body2="plant1/truss0" active="false" solref="0.01"/>
+    <weld name="hold/right/plant1/truss1" body1="right/hand" body2="plant1/truss1" active="false" solref="0.01"/>
+    <weld name="hold/left/plant1/truss1" body1="left/cutter" body2="plant1/truss1" active="false" solref="0.01"/>
+    <weld name="hold/right/plant2/truss0" body1="right/hand" body2="plant2/truss0" active="false" solref="0.01"/>
+    <weld name="hold/left/plant2/truss0" body1="left/cutter" body2="plant2/truss0" active="false" solref="0.01"/>
+    <weld name="hold/right/plant2/truss1" body1="right/hand" body2="plant2/truss1" active="false" solref="0.01"/>
+    <weld name="hold/left/plant2/truss1" body1="left/cutter" body2="plant2/truss1" active="false" solref="0.01"/>
   </equality>
 
   <actuator>
