@@ -100,7 +100,7 @@
     <body name="trellis" childclass="greenhouse">
       <geom name="trellis" class="greenhouse_visual" size="0.002 3" pos="0.55 0 1.95" quat="0.707107 0.707107 0 0" type="cylinder" material="wire"/>
     </body>
-    <body name="bin" childclass="greenhouse" pos="0.35 -0.55 0">
+    <body name="bin" childclass="greenhouse" pos="0.35 0.5 0">
       <geom name="bin" size="0.18 0.15 0.01" pos="0 0 0.51" type="box" material="bin"/>
       <geom name="bin/wall_xn" size="0.01 0.15 0.1" pos="-0.17 0 0.6" type="box" material="bin"/>
       <geom name="bin/wall_xp" size="0.01 0.15 0.1" pos="0.17 0 0.6" type="box" material="bin"/>

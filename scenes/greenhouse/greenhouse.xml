@@ -7,7 +7,7 @@
 
   Contacts: contype/conaffinity bit 1 = robot and rigid greenhouse parts, bit 2 = plant
   parts. Plant parts collide with the robot, the floor and the bin, not with each other.
-  bin: open box, inner floor at z = 0.52, rim at z = 0.70, centre (0.35, -0.55).
+  bin: open box, inner floor at z = 0.52, rim at z = 0.70, centre (0.35, 0.50), on the left arm's side (it delivers).
 -->
 <mujoco model="greenhouse">
   <compiler angle="radian" autolimits="true"/>
@@ -51,7 +51,7 @@
       <geom name="trellis" class="greenhouse_visual" type="cylinder" size="0.002 3"
         pos="0.55 0 1.95" quat="1 1 0 0" material="wire"/>
     </body>
-    <body name="bin" pos="0.35 -0.55 0" childclass="greenhouse">
+    <body name="bin" pos="0.35 0.50 0" childclass="greenhouse">
       <geom name="bin" type="box" size="0.18 0.15 0.01" pos="0 0 0.51" material="bin"/>
       <geom name="bin/wall_xn" type="box" size="0.01 0.15 0.1" pos="-0.17 0 0.6" material="bin"/>
       <geom name="bin/wall_xp" type="box" size="0.01 0.15 0.1" pos="0.17 0 0.6" material="bin"/>
