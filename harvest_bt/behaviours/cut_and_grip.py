@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
+from harvest_bt.approach.primitive_fields import approach_fields
+from harvest_bt.approach.strategy import STRATEGIES, ApproachChoice
 from harvest_bt.behaviours.errors import SetupError
 from harvest_bt.behaviours.perceiving import PerceivingNode
 from harvest_bt.behaviours.primitive_action import NodeFailure, PrimitiveAction
@@ -26,6 +28,9 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             plus ``offset``, the stereo paper's baseline; no question asked).
         offset: Offset from the truss centre [m] when ``source == "offset"``.
         speed: Tool speed as a fraction of nominal, in (0, 1.25].
+        approach: Approach strategy, ``normal`` (the executor's default, along the
+            plant-wall normal), ``candidates`` or ``templates``
+            (:func:`harvest_bt.approach.choose_approach`).
     """
 
     SERVICES = ("clock", "channel", "arms", "perceiver", "observe", "decisions")
@@ -38,8 +43,13 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         source: CutSource = "perceiver",
         offset: tuple[float, float, float] = STEREO_CUT_OFFSET,
         speed: float = 1.0,
+        approach: str = "normal",
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
+        if approach not in STRATEGIES:
+            raise SetupError(f"{self.name}: approach {approach!r}; valid: {list(STRATEGIES)}")
+        self.approach = approach
+        self.last_approach: ApproachChoice | None = None
         if source not in ("perceiver", "offset"):
             raise SetupError(f"{self.name}: source {source!r}; valid: ['perceiver', 'offset']")
         self.source = source
@@ -52,6 +62,7 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         if target is None:
             raise NodeFailure("failed", "no target")
         primitive: dict[str, Any] = {"arm": self.arm, "action": "cut_and_grip", "speed": self.speed}
+        obs = None
         if self.source == "offset":
             point = [float(p) + o for p, o in zip(target.position, self.offset, strict=True)]
             self.bb.cut_point = None
@@ -65,6 +76,19 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             point = [float(c) for c in answer.point]
         primitive["target"] = [round(c, 5) for c in point]
         self.bb.cut_point_estimated = tuple(primitive["target"])
+        if self.approach != "normal":
+            try:
+                fields, self.last_approach = approach_fields(
+                    self.approach,
+                    obs if obs is not None else self.observe(),
+                    primitive["target"],
+                    self.arm,
+                    self.service("channel").executor,
+                    getattr(target, "box", None),
+                )
+            except HarvestBTError as exc:
+                raise NodeFailure("failed", "approach", f"{self.name}: {exc}") from exc
+            primitive.update(fields)
         return [primitive]
 
     def outcome_for(self, reason: str) -> str:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from harvest_bt.approach.primitive_fields import approach_fields
+from harvest_bt.approach.strategy import STRATEGIES, ApproachChoice
 from harvest_bt.behaviours.errors import SetupError
 from harvest_bt.behaviours.perceiving import PerceivingNode
 from harvest_bt.behaviours.primitive_action import NodeFailure, PrimitiveAction
@@ -28,6 +30,9 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         lift_offset: Lift offset [m] (world frame).
         grip_width: Finger width to close to [m].
         speed: Tool speed as a fraction of nominal, in (0, 1.25].
+        approach: Approach strategy, ``normal`` (the executor's default, along the
+            plant-wall normal), ``candidates`` or ``templates``
+            (:func:`harvest_bt.approach.choose_approach`).
     """
 
     SERVICES = ("clock", "channel", "arms", "perceiver", "observe", "decisions")
@@ -40,8 +45,13 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         lift_offset: tuple[float, float, float] = DEFAULT_LIFT_OFFSET,
         grip_width: float = DEFAULT_LEAF_GRIP_WIDTH,
         speed: float = 1.0,
+        approach: str = "normal",
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
+        if approach not in STRATEGIES:
+            raise SetupError(f"{self.name}: approach {approach!r}; valid: {list(STRATEGIES)}")
+        self.approach = approach
+        self.last_approach: ApproachChoice | None = None
         if len(lift_offset) != 3:
             raise SetupError(f"{self.name}: lift_offset needs 3 components [m], got {lift_offset}")
         self.lift_offset = tuple(float(c) for c in lift_offset)
@@ -63,15 +73,27 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         plan: list[dict[str, Any]] = []
         if self.bb.holding_leaf:
             plan.append({"arm": self.arm, "action": "release"})
-        plan.append(
-            {
-                "arm": self.arm,
-                "action": "grasp",
-                "target": point,
-                "grip_width": self.grip_width,
-                "speed": self.speed,
-            }
-        )
+        grasp: dict[str, Any] = {
+            "arm": self.arm,
+            "action": "grasp",
+            "target": point,
+            "grip_width": self.grip_width,
+            "speed": self.speed,
+        }
+        if self.approach != "normal":
+            try:
+                fields, self.last_approach = approach_fields(
+                    self.approach,
+                    obs,
+                    point,
+                    self.arm,
+                    self.service("channel").executor,
+                    getattr(target, "box", None),
+                )
+            except HarvestBTError as exc:
+                raise NodeFailure("failed", "approach", f"{self.name}: {exc}") from exc
+            grasp.update(fields)
+        plan.append(grasp)
         plan.append(
             {
                 "arm": self.arm,
