@@ -387,7 +387,8 @@ def test_camera_frame_perception_and_markers(small, tmp_path):
     evidence = got.component("perception/occlusion/evidence", "TextDocument:text")[0].value
     assert json.loads(evidence)["raw_reply"] == "yes"
     assert "/perception/occlusion/images/composite" in got.entity_paths
-    assert "/perception/occlusion/images/leaf_mask" in got.entity_paths
+    # The answer's mask is the very array logged as the camera's leaf mask: not twice.
+    assert "/perception/occlusion/images/leaf_mask" not in got.entity_paths
     assert got.scalars("metrics/perception_latency_ms/occlusion")[0].value == [3.5]
     label = got.component("world/markers/cut_point/true", "Points3D:labels")[0].value
     assert label == ["ground truth (scoring only)"]

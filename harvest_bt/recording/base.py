@@ -131,6 +131,10 @@ class BaseRecorder(abc.ABC):
                 None serves until Ctrl-C. Ignored unless serving.
         """
 
+    @abc.abstractmethod
+    def flush(self) -> None:
+        """Send rows buffered for speed (poses, statuses) now; a no-op where none are."""
+
     def tree_post_tick_handler(
         self,
         tick_counter: Callable[[], int] | None = None,

@@ -63,8 +63,8 @@ def depth_mm(depth: NDArray[Any], stride: int, where: str) -> NDArray[np.uint16]
     return np.round(d * 1000.0).astype(np.uint16)
 
 
-def segmentation(mask: NDArray[Any], where: str) -> NDArray[np.uint16]:
-    """A boolean or integer mask (HxW) as class ids (bool -> 0/1).
+def segmentation(mask: NDArray[Any], where: str) -> NDArray[np.uint8] | NDArray[np.uint16]:
+    """A boolean or integer mask (HxW) as class ids (bool -> 0/1), uint8 where it fits.
 
     Raises:
         RecordingError: The mask is not 2-D or has negative / float values.
@@ -73,12 +73,14 @@ def segmentation(mask: NDArray[Any], where: str) -> NDArray[np.uint16]:
     if m.ndim != 2:
         raise RecordingError(f"{where}: expected a mask (H, W), got shape {m.shape}", where)
     if m.dtype == np.bool_:
-        return m.astype(np.uint16)
+        return m.view(np.uint8)
     if not np.issubdtype(m.dtype, np.integer) or (m.size and int(m.min()) < 0):
         raise RecordingError(
             f"{where}: expected a bool or non-negative integer mask, got {m.dtype}", where
         )
-    return m.astype(np.uint16)
+    if m.size and int(m.max()) > np.iinfo(np.uint16).max:
+        raise RecordingError(f"{where}: class ids above 65535 cannot be recorded", where)
+    return m.astype(np.uint8 if not m.size or int(m.max()) < 256 else np.uint16)
 
 
 def image_archetype(image: NDArray[Any], quality: int, where: str) -> Any:

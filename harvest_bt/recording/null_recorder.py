@@ -88,5 +88,8 @@ class NullRecorder(BaseRecorder):
     def log_scalar(self, name: str, value: float | Sequence[float]) -> None:
         """Do nothing."""
 
+    def flush(self) -> None:
+        """Do nothing."""
+
     def close(self, serve_for_s: float | None = 0.0) -> None:
         """Do nothing."""

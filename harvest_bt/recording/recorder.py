@@ -24,6 +24,7 @@ from harvest_bt.recording import entities as ep
 from harvest_bt.recording import images
 from harvest_bt.recording.base import BaseRecorder, Color
 from harvest_bt.recording.blueprint import default_blueprint
+from harvest_bt.recording.columns import ColumnBuffer
 from harvest_bt.recording.jsontext import json_text, plain
 from harvest_bt.recording.mjcf_geoms import (
     ModelLayout,
@@ -40,6 +41,8 @@ from primitives.exceptions import RecordingError
 _MOVE_TOL_M = 1e-4
 _TURN_TOL = 1e-4
 _FAILED_STATUSES = ("failed", "cancelled", "invalid")
+#: Buffered per-step rows (poses, statuses) are sent at least this often [s of wall time].
+FLUSH_PERIOD_S = 1.0
 
 
 class Recorder(BaseRecorder):
@@ -69,6 +72,10 @@ class Recorder(BaseRecorder):
         if int(depth_stride) < 1:
             raise RecordingError(f"depth_stride must be >= 1, got {depth_stride}", "Recorder")
         self._stream = stream
+        self._buffer = ColumnBuffer(stream)
+        self._last_flush = time.monotonic()
+        self._tick: int | None = None
+        self._sim: float | None = None
         self._outputs = outputs or Outputs(sinks=())
         self._pose_period = 1.0 / pose_rate_hz
         self._jpeg_quality = int(jpeg_quality)
@@ -79,6 +86,7 @@ class Recorder(BaseRecorder):
         self._last_poses: tuple[np.ndarray, np.ndarray] | None = None
         self._joint_series: dict[int, tuple[np.ndarray, list[str]]] = {}
         self._last_obs_id: int | None = None
+        self._last_mask: object | None = None
         self._intrinsics: object | None = None
         self._snapshot: TreeSnapshot | None = None
         self._last_codes: list[int] | None = None
@@ -162,12 +170,28 @@ class Recorder(BaseRecorder):
 
     def set_time(self, tick: int | None = None, sim_time: float | None = None) -> None:
         """Set the ``tick`` and/or ``sim_time`` [s] of the next logs."""
-        if tick is not None:
-            self._stream.set_time(ep.TICK, sequence=int(tick))
-        if sim_time is not None:
+        if tick is not None and tick != self._tick:
+            self._tick = int(tick)
+            self._stream.set_time(ep.TICK, sequence=self._tick)
+        if sim_time is not None and sim_time != self._sim:
             if not math.isfinite(sim_time):
                 raise RecordingError(f"sim_time must be finite, got {sim_time}", where=ep.SIM_TIME)
-            self._stream.set_time(ep.SIM_TIME, duration=float(sim_time))
+            self._sim = float(sim_time)
+            self._stream.set_time(ep.SIM_TIME, duration=self._sim)
+
+    def _times(self) -> tuple[int, float]:
+        """(tick, sim time) of a buffered row: 0 on a timeline not set yet."""
+        return (self._tick or 0, self._sim or 0.0)
+
+    def _maybe_flush(self) -> None:
+        now = time.monotonic()
+        if now - self._last_flush >= FLUSH_PERIOD_S:
+            self.flush()
+
+    def flush(self) -> None:
+        """Send the buffered per-step rows now (a live viewer then shows them)."""
+        self._buffer.flush()
+        self._last_flush = time.monotonic()
 
     # --- robot and plants --------------------------------------------------------
     def _layout(self, model: mujoco.MjModel) -> ModelLayout:
@@ -219,9 +243,12 @@ class Recorder(BaseRecorder):
         last = self._last_pose_t
         if not force and last is not None and last <= t < last + self._pose_period - 1e-12:
             return False
+        if self._closed:
+            raise RecordingError("log_body_poses: the recorder is closed", where=ep.BODIES)
         layout = self._layout(model)
         self._last_pose_t = t
-        self._stream.set_time(ep.SIM_TIME, duration=t)
+        self.set_time(sim_time=t)
+        tick = self._times()[0]
         ids = layout.moving
         pos = data.xpos[ids].copy()
         quat = data.xquat[ids].copy()
@@ -234,18 +261,14 @@ class Recorder(BaseRecorder):
             pos = np.where(changed[:, None], pos, p0)
             quat = np.where(changed[:, None], quat, q0)
         self._last_poses = (pos, quat)
+        xyzw = quat[:, [1, 2, 3, 0]]
         for i in np.flatnonzero(changed):
-            self._log(
-                layout.body_paths[ids[i]],
-                rr.Transform3D(
-                    translation=pos[i].astype(np.float32),
-                    quaternion=rr.Quaternion(xyzw=wxyz_to_xyzw(quat[i])),
-                ),
-            )
-        self._log_joints(model, data)
+            self._buffer.add_pose(layout.body_paths[ids[i]], tick, t, pos[i], xyzw[i])
+        self._log_joints(model, data, tick, t)
+        self._maybe_flush()
         return True
 
-    def _log_joints(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    def _log_joints(self, model: mujoco.MjModel, data: mujoco.MjData, tick: int, t: float) -> None:
         entry = self._joint_series.get(id(model))
         if entry is None:
             kinds = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
@@ -266,7 +289,7 @@ class Recorder(BaseRecorder):
                 self._log(path, rr.SeriesLines(names=names), static=True)
         adr, names = entry
         if names:
-            self._log(ep.metric_path("joint_positions"), rr.Scalars(data.qpos[adr]))
+            self._buffer.add_scalar(ep.metric_path("joint_positions"), tick, t, data.qpos[adr])
 
     # --- camera ------------------------------------------------------------------
     def log_camera(
@@ -299,6 +322,7 @@ class Recorder(BaseRecorder):
             depth = images.depth_mm(obs.depth, self._depth_stride, ep.CAMERA_DEPTH_IMAGE)
             self._log(ep.CAMERA_DEPTH_IMAGE, rr.DepthImage(depth, meter=1000.0))
         if leaf_mask is not None:
+            self._last_mask = leaf_mask
             mask = images.segmentation(leaf_mask, ep.CAMERA_LEAF_MASK)
             if mask.shape != (k.height, k.width):
                 raise RecordingError(
@@ -362,25 +386,24 @@ class Recorder(BaseRecorder):
 
     # --- tree --------------------------------------------------------------------
     def log_tree(self, root: py_trees.behaviour.Behaviour) -> None:
-        """Log the tree's laid-out graph: edges static, nodes (grey) from now on."""
+        """Log the tree's laid-out graph (static): nodes, labels, positions, edges.
+
+        Node colours follow on the timelines (:meth:`log_tree_status`).
+        """
+        self.flush()  # colours of a previous shape go out before the new shape
         snap = TreeSnapshot.of(root)
         self._snapshot = snap
         self._last_codes = None
-        self._log(
-            ep.TREE_GRAPH, rr.GraphEdges(list(snap.edges), graph_type="directed"), static=True
-        )
-        self._log_nodes(snap, [STATUS_COLORS[py_trees.common.Status.INVALID]] * len(snap.keys))
-
-    def _log_nodes(self, snap: TreeSnapshot, colors: list[tuple[int, int, int, int]]) -> None:
         self._log(
             ep.TREE_GRAPH,
             rr.GraphNodes(
                 list(snap.keys),
                 positions=list(snap.positions),
                 labels=list(snap.labels),
-                colors=colors,
                 show_labels=True,
             ),
+            rr.GraphEdges(list(snap.edges), graph_type="directed"),
+            static=True,
         )
 
     def log_tree_status(self, root: py_trees.behaviour.Behaviour, tick: int | None = None) -> None:
@@ -402,7 +425,10 @@ class Recorder(BaseRecorder):
         last = self._last_codes
         if last == codes:
             return
-        self._log_nodes(snap, [STATUS_COLORS[s] for s in statuses])
+        if self._closed:
+            raise RecordingError("log_tree_status: the recorder is closed", where=ep.TREE)
+        t_tick, t_sim = self._times()
+        self._buffer.add_colors(ep.TREE_GRAPH, t_tick, t_sim, [STATUS_COLORS[s] for s in statuses])
         for i, (key, code) in enumerate(zip(snap.keys, codes, strict=True)):
             if last is not None and last[i] == code:
                 continue
@@ -412,8 +438,9 @@ class Recorder(BaseRecorder):
                 self._log(
                     path, rr.SeriesLines(names=[key], interpolation_mode="StepAfter"), static=True
                 )
-            self._log(path, rr.Scalars([float(code)]))
+            self._buffer.add_scalar(path, t_tick, t_sim, float(code))
         self._last_codes = codes
+        self._maybe_flush()
 
     def log_blackboard(self, changes: Mapping[str, Any]) -> None:
         """Log ``key = value`` lines (values shortened to 200 characters)."""
@@ -452,7 +479,11 @@ class Recorder(BaseRecorder):
         return text
 
     def log_perception(self, question: str, answer: Any, truss: str | None = None) -> None:
-        """Log an answer under ``perception/<question>``: JSON, evidence, images, latency."""
+        """Log an answer under ``perception/<question>``: JSON, evidence, images, latency.
+
+        An image that is the very array last logged as the camera's leaf mask is not
+        logged twice.
+        """
         path = ep.perception_path(question)
         record = {"question": question, "truss": truss, "answer": plain(answer)}
         self._log(path, rr.TextLog(json_text(record), level="INFO"))
@@ -464,11 +495,16 @@ class Recorder(BaseRecorder):
         if isinstance(latency, int | float) and math.isfinite(latency):
             self.log_scalar(f"perception_latency_ms/{question}", float(latency))
         for name, image in (getattr(answer, "images", None) or {}).items():
+            if image is self._last_mask:
+                continue  # the camera's leaf mask already holds this very array
             where = f"{path}/images/{ep.part(str(name))}"
             self._log(where, images.image_archetype(image, self._jpeg_quality, where))
 
     def log_scalar(self, name: str, value: float | Sequence[float]) -> None:
-        """Log ``value`` (a number or one number per series) under ``metrics/<name>``."""
+        """Log ``value`` (a number or one number per series) under ``metrics/<name>``.
+
+        Buffered like poses: sent within a second of wall time, or at :meth:`flush`.
+        """
         path = ep.metric_path(name)
         try:
             arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
@@ -476,7 +512,10 @@ class Recorder(BaseRecorder):
             raise RecordingError(f"{path}: a scalar must be numeric, got {value!r}", path) from exc
         if arr.ndim != 1:
             raise RecordingError(f"{path}: expected a number or a 1-D list, got {arr.shape}", path)
-        self._log(path, rr.Scalars(arr))
+        if self._closed:
+            raise RecordingError(f"{path}: the recorder is closed", where=path)
+        self._buffer.add_scalar(path, *self._times(), arr)
+        self._maybe_flush()
 
     # --- end ---------------------------------------------------------------------
     def close(self, serve_for_s: float | None = 0.0) -> None:
@@ -488,6 +527,7 @@ class Recorder(BaseRecorder):
         """
         if self._closed:
             return
+        self.flush()
         self._stream.flush()
         if self._outputs.web_url is not None and (serve_for_s is None or serve_for_s > 0):
             try:

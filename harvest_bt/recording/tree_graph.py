@@ -10,7 +10,7 @@ nodes overlap and edges never cross.
 from __future__ import annotations
 
 import uuid
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import py_trees
 
@@ -44,6 +44,7 @@ class TreeSnapshot:
         labels: Display label per node (name and class, name over class, two lines).
         positions: (x, y) per node in graph units, y growing downwards.
         edges: (parent key, child key) pairs.
+        nodes: The behaviours themselves, in the order of :attr:`keys`.
     """
 
     keys: tuple[str, ...]
@@ -51,6 +52,8 @@ class TreeSnapshot:
     labels: tuple[str, ...]
     positions: tuple[tuple[float, float], ...]
     edges: tuple[tuple[str, str], ...]
+    nodes: tuple[py_trees.behaviour.Behaviour, ...] = field(default=(), compare=False, repr=False)
+    _children: tuple[tuple[int, ...], ...] = field(default=(), compare=False, repr=False)
 
     @classmethod
     def of(cls, root: py_trees.behaviour.Behaviour) -> TreeSnapshot:
@@ -93,21 +96,26 @@ class TreeSnapshot:
             labels=tuple(f"{node.name}\n{type(node).__name__}" for node, _ in order),
             positions=tuple((xs[node.id] * X_SPACING, depth * Y_SPACING) for node, depth in order),
             edges=edges,
+            nodes=tuple(node for node, _ in order),
+            _children=tuple(tuple(id(c) for c in node.children) for node, _ in order),
         )
 
     def statuses(self, root: py_trees.behaviour.Behaviour) -> list[py_trees.common.Status]:
         """Current status of every node, in the order of :attr:`keys`."""
-        by_id = {node.id: node.status for node in root.iterate()}
-        return [by_id.get(i, py_trees.common.Status.INVALID) for i in self.ids]
+        if root is not (self.nodes[0] if self.nodes else None):
+            by_id = {node.id: node.status for node in root.iterate()}
+            return [by_id.get(i, py_trees.common.Status.INVALID) for i in self.ids]
+        return [node.status for node in self.nodes]
 
     def matches(self, root: py_trees.behaviour.Behaviour) -> bool:
         """Whether ``root`` still has this shape (same nodes in the same order)."""
-        ids: list[uuid.UUID] = []
-
-        def visit(node: py_trees.behaviour.Behaviour) -> None:
-            ids.append(node.id)
-            for child in node.children:
-                visit(child)
-
-        visit(root)
-        return tuple(ids) == self.ids
+        if not self.nodes or root is not self.nodes[0]:
+            return False
+        for node, children in zip(self.nodes, self._children, strict=True):
+            kids = node.children
+            if len(kids) != len(children):
+                return False
+            for child, cid in zip(kids, children, strict=True):
+                if id(child) != cid:
+                    return False
+        return True

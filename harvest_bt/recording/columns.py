@@ -1,0 +1,101 @@
+"""Rows kept in memory and sent as columns, for what is logged at every step.
+
+Body poses (~40 bodies at 25 Hz) and tree statuses (every node, every tick) would
+cost one ``RecordingStream.log`` call each, about 50-100 us apiece; buffering them
+and sending each entity's rows with one ``send_columns`` call costs a list append per
+row, and gives fewer, larger chunks (smaller files). The recorder flushes every
+simulated second or so, before anything that must come after them, and on close.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import rerun as rr
+
+from harvest_bt.recording.entities import SIM_TIME, TICK
+
+
+@dataclass
+class _Series:
+    kind: str
+    ticks: list[int | None] = field(default_factory=list)
+    sims: list[float | None] = field(default_factory=list)
+    values: list[Any] = field(default_factory=list)
+
+
+class ColumnBuffer:
+    """Buffered rows per entity path, sent with ``send_columns`` on :meth:`flush`.
+
+    Args:
+        stream: Where the columns go.
+        max_rows: Flush by itself once this many rows are buffered.
+    """
+
+    def __init__(self, stream: rr.RecordingStream, max_rows: int = 20_000) -> None:
+        self._stream = stream
+        self._series: dict[str, _Series] = {}
+        self._rows = 0
+        self._max_rows = max_rows
+
+    def __len__(self) -> int:
+        return self._rows
+
+    def _add(self, path: str, kind: str, tick: int | None, sim: float | None, value: Any) -> None:
+        s = self._series.get(path)
+        if s is None or s.kind != kind:
+            if s is not None:
+                self.flush()
+            s = self._series[path] = _Series(kind)
+        s.ticks.append(tick)
+        s.sims.append(sim)
+        s.values.append(value)
+        self._rows += 1
+        if self._rows >= self._max_rows:
+            self.flush()
+
+    def add_pose(
+        self, path: str, tick: int | None, sim: float | None, translation: Any, quat_xyzw: Any
+    ) -> None:
+        """A body pose row (translation [m], quaternion x, y, z, w)."""
+        self._add(path, "pose", tick, sim, (translation, quat_xyzw))
+
+    def add_scalar(self, path: str, tick: int | None, sim: float | None, value: Any) -> None:
+        """A scalar row: one number, or one number per series."""
+        self._add(path, "scalar", tick, sim, value)
+
+    def add_colors(self, path: str, tick: int | None, sim: float | None, colors: list[Any]) -> None:
+        """A row of graph-node colours (one RGBA per node)."""
+        self._add(path, "colors", tick, sim, colors)
+
+    def flush(self) -> None:
+        """Send every buffered row; the buffer is empty afterwards."""
+        series, self._series, self._rows = self._series, {}, 0
+        for path, s in series.items():
+            indexes = []
+            if all(t is not None for t in s.ticks):
+                indexes.append(rr.TimeColumn(TICK, sequence=np.asarray(s.ticks, dtype=np.int64)))
+            if all(t is not None for t in s.sims):
+                indexes.append(rr.TimeColumn(SIM_TIME, duration=np.asarray(s.sims, dtype=float)))
+            if not indexes:  # nothing to index the rows by: keep the last one only
+                indexes.append(rr.TimeColumn(TICK, sequence=[0]))
+                s.values = s.values[-1:]
+            self._stream.send_columns(path, indexes=indexes, columns=_columns(s))
+
+
+def _columns(s: _Series) -> Any:
+    if s.kind == "pose":
+        return rr.Transform3D.columns(
+            translation=np.asarray([v[0] for v in s.values], dtype=np.float32),
+            quaternion=np.asarray([v[1] for v in s.values], dtype=np.float32),
+        )
+    if s.kind == "scalar":
+        rows = [np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in s.values]
+        flat = np.concatenate(rows) if rows else np.zeros(0)
+        return rr.Scalars.columns(scalars=flat).partition([len(r) for r in rows])
+    if s.kind == "colors":
+        flat = np.asarray([c for row in s.values for c in row], dtype=np.uint8)
+        return rr.GraphNodes.columns(colors=flat).partition([len(row) for row in s.values])
+    raise ValueError(f"unknown column kind {s.kind!r}")  # pragma: no cover - internal
