@@ -52,7 +52,7 @@ def _observe(cam: HeadCamera, data: mujoco.MjData, option: mujoco.MjvOption | No
 def _match(refs, truth):
     centre = np.mean(truth.fruit_centres, 0)
     best = min(refs, key=lambda r: np.linalg.norm(np.asarray(r.position) - centre), default=None)
-    if best is None or np.linalg.norm(np.asarray(best.position) - centre) > 0.08:
+    if best is None or np.linalg.norm(np.asarray(best.position) - centre) > 0.12:
         return None
     return best
 

@@ -29,6 +29,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
@@ -85,6 +86,9 @@ class ColorConfig:
         peduncle_length_m: Nominal peduncle length in [m] (scenes: 0.06-0.08).
         cut_fraction: Cut point position along the peduncle from the stem, 0..1.
         stem_radius_m: Radius of the main stem in [m].
+        max_peduncle_tilt: A fitted strand steeper than this below horizontal is taken
+            for the rachis (the peduncle hidden) in [rad].
+        nominal_peduncle_tilt: Peduncle tilt below horizontal assumed then in [rad].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
         depth_window_px: Half size of the depth median window in [px].
@@ -112,6 +116,8 @@ class ColorConfig:
     peduncle_length_m: float = 0.07
     cut_fraction: float = 0.55
     stem_radius_m: float = 0.011
+    max_peduncle_tilt: float = 0.45
+    nominal_peduncle_tilt: float = 0.22
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
@@ -401,17 +407,27 @@ class ColorPerceiver:
 
     # -- Q1 -------------------------------------------------------------------------
 
-    def _stem_u(self, roi: _Roi, g: _Group, s: float) -> float | None:
-        """Image column of the main stem above the truss (brown pixels behind it)."""
+    def _stem(self, roi: _Roi, g: _Group, s: float) -> tuple[float, float, float] | None:
+        """(u, v, depth) of the main stem above the truss.
+
+        The largest brown component in the rows above the truss box, behind the fruit.
+        """
         top = g.box[1] - roi.box[1]
-        rows = slice(max(0, int(top - 0.12 * s)), max(0, int(top)))
+        r0 = max(0, int(top - 0.12 * s))
+        rows = slice(r0, max(0, int(top)))
         m = roi.stem[rows] & roi.valid[rows] & (roi.depth[rows] > g.depth - 0.03)
         if m.sum() < self.config.min_peduncle_px:
             return None
         labels, blobs = components(m, self.config.min_peduncle_px)
         if not blobs:
             return None
-        return blobs[0].centroid[0] + roi.box[0]
+        b = blobs[0]
+        z = float(np.median(roi.depth[rows][labels == b.label]))
+        return b.centroid[0] + roi.box[0], b.centroid[1] + roi.box[1] + r0, z
+
+    def _stem_u(self, roi: _Roi, g: _Group, s: float) -> float | None:
+        st = self._stem(roi, g, s)
+        return None if st is None else st[0]
 
     def _region(self, obs: Observation, g: _Group, stem_u: float | None) -> Box:
         c = self.config
@@ -557,8 +573,13 @@ class ColorPerceiver:
     def _strand(self, obs: Observation, roi: _Roi, g: _Group) -> NDArray[np.bool_] | None:
         """The peduncle/rachis strand: the peduncle component reaching nearest the fruit."""
         c = self.config
+        # Near the fruit's depth (the peduncle sits above the fruit, so a little nearer
+        # to a camera looking down), and not inside a leaf (leaf midribs share the
+        # peduncle's colour).
         near = roi.valid & (np.abs(roi.depth - g.depth) < c.group_depth_m)
-        labels, blobs = components(roi.peduncle & near, c.min_peduncle_px)
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (9, 9))
+        in_leaf = cv2.dilate(roi.leaf.astype(np.uint8), k) > 0
+        labels, blobs = components(roi.peduncle & near & ~in_leaf, c.min_peduncle_px)
         gb = (
             g.box[0] - roi.box[0],
             g.box[1] - roi.box[1],
@@ -572,29 +593,29 @@ class ColorPerceiver:
                 best, best_d = b, d
         return None if best is None else labels == best.label
 
-    def _stem_axis(
-        self, obs: Observation, roi: _Roi, u: float, v: float
-    ) -> NDArray[np.float64] | None:
-        """World (x, y) of the main stem's axis near an ROI pixel, from brown stem pixels."""
+    def _stem_axis(self, obs: Observation, roi: _Roi, g: _Group) -> NDArray[np.float64] | None:
+        """World (x, y) of the main stem's axis above the truss."""
+        st = self._stem(roi, g, px_per_m(obs, g.depth))
+        if st is None:
+            return None
+        return obs.pixel_to_world(st[0], st[1], st[2] + self.config.stem_radius_m)[:2]
+
+    def _peduncle_prior(
+        self,
+        on_stem: NDArray[np.float64],
+        stem: NDArray[np.float64],
+        dxy: NDArray[np.float64],
+        slope: float,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Peduncle direction and start from a rachis line met at the stem's axis."""
         c = self.config
-        h, w = roi.stem.shape
-        r = 40
-        sl = (
-            slice(max(0, int(v) - r), min(h, int(v) + r)),
-            slice(max(0, int(u) - r), min(w, int(u) + r)),
-        )
-        m = roi.stem[sl] & roi.valid[sl]
-        if m.sum() < c.min_peduncle_px:
-            return None
-        vv, uu = np.nonzero(m)
-        z = roi.depth[sl][m].astype(float)
-        zm = float(np.median(z))
-        keep = np.abs(z - zm) < 0.05
-        if keep.sum() < c.min_peduncle_px:
-            return None
-        uc = float(np.median(uu[keep])) + sl[1].start + roi.box[0]
-        vc = float(np.median(vv[keep])) + sl[0].start + roi.box[1]
-        return obs.pixel_to_world(uc, vc, zm + c.stem_radius_m)[:2]
+        horiz = np.array([dxy[0], dxy[1], 0.0]) / np.linalg.norm(dxy)
+        tilt = c.nominal_peduncle_tilt
+        run = c.peduncle_length_m * np.cos(tilt)
+        z = on_stem[2] - run * (slope - np.tan(tilt))
+        anchor = np.array([stem[0], stem[1], z]) + horiz * c.stem_radius_m
+        d = horiz * np.cos(tilt) - np.array([0.0, 0.0, np.sin(tilt)])
+        return d, anchor
 
     def cut_point(self, obs: Observation, truss: TrussRef) -> CutPointAnswer:
         """Q3: a 3D line fitted to peduncle pixels above the truss, anchored at the stem.
@@ -636,19 +657,26 @@ class ColorPerceiver:
                 _, sv, vt = np.linalg.svd(q - ctr, full_matrices=False)
                 d = vt[0] if vt[0][2] <= 0 else -vt[0]  # stem to truss: downwards
                 anchor = ctr + d * (float(((q - ctr) @ d).min()) - c.peduncle_radius_m)
-                stem = self._stem_axis(obs, roi, float(uu[order[0]]), float(vv[order[0]]))
-                if stem is not None:
-                    dxy = d[:2]
-                    n2 = float(dxy @ dxy)
-                    if n2 > 1e-4:
-                        t = float((stem - ctr[:2]) @ dxy) / n2
-                        anchor = ctr + d * (t + c.stem_radius_m / np.sqrt(n2))
+                stem = self._stem_axis(obs, roi, g)
+                dxy = d[:2]
+                n2 = float(dxy @ dxy)
+                slope = float(-d[2] / np.sqrt(max(n2, 1e-9)))
+                source = "peduncle"
+                if stem is not None and n2 > 1e-4:
+                    t = float((stem - ctr[:2]) @ dxy) / n2
+                    anchor = ctr + d * (t + c.stem_radius_m / np.sqrt(n2))
+                    if slope > np.tan(c.max_peduncle_tilt):
+                        # Too steep for a peduncle: the rachis is seen, the peduncle hidden.
+                        # Take the rachis line back to the stem, drop to where a peduncle
+                        # of nominal tilt would leave it, and use that tilt.
+                        d, anchor = self._peduncle_prior(ctr + d * t, stem, dxy, slope)
+                        source = "peduncle_prior"
                 ev["stem_axis_xy"] = None if stem is None else [float(x) for x in stem]
+                ev["fit_slope"] = slope
                 p = anchor + d * c.cut_fraction * c.peduncle_length_m
                 axis = tuple(float(x) for x in d)
                 ev["fit_points"] = int(near.sum())
                 ev["fit_spread_m"] = [float(x) for x in sv / np.sqrt(len(q))]
-                source = "peduncle"
         if p is None:
             top = obs.pixel_to_world(
                 0.5 * (g.box[0] + g.box[2]), g.box[1], g.depth + c.fruit_radius_m
