@@ -9,9 +9,14 @@ step (logged at 25 Hz of sim time), one head-camera frame rendered per simulated
 (rendered in both runs: the perceiver needs it) and logged with a mask and detections,
 a primitive and its result every 2 s, scalars every 0.1 s.
 
-Run: ``python benchmarks/bench_recording.py [--sim-s 20] [--repeat 2]``. Prints wall
-times without / with recording, the overhead, and the .rrd size (and its rate per
-simulated minute).
+``--demo`` instead runs the real episode of ``harvest-bt demo`` (``run_episode`` on a
+``MujocoWorld``: mink IK, colour perceiver, the CoPick tree) with and without a
+recorder, wired from outside through the episode's hooks (``on_tick``, the decision
+log's listeners, the camera's ``observe``, the channel's sent primitives) until the
+episode runner records by itself.
+
+Run: ``python benchmarks/bench_recording.py [--sim-s 20] [--repeat 3] [--demo]``.
+Prints wall and CPU times without / with recording, the overhead, and the .rrd size.
 """
 
 from __future__ import annotations
@@ -116,19 +121,68 @@ def episode(recorder: BaseRecorder, sim_s: float, seed: int = 0) -> tuple[float,
     return time.perf_counter() - t0, time.process_time() - c0
 
 
+def demo_episode(rrd: Path | None, seed: int = 0) -> tuple[float, float, float]:
+    """The demo's episode with or without a recorder; (wall, CPU, sim) time in [s]."""
+    from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode
+
+    world = MujocoWorld(seed, "mixed")
+    recorder: BaseRecorder = Recorder.create(rrd=rrd) if rrd is not None else NullRecorder()
+    observe = world.observe
+    logged: dict[int, bool] = {}
+    attached: list[bool] = []
+
+    def observe_and_log():
+        obs = observe()
+        recorder.log_camera(obs)
+        return obs
+
+    def on_tick(runtime) -> None:
+        if not attached:
+            attached.append(True)
+            recorder.log_tree(runtime.tree.root)
+            runtime.decisions.listeners.append(
+                lambda d: recorder.log_perception(d.question, d.answer, truss=d.truss)
+            )
+        recorder.set_time(tick=runtime.clock.tick, sim_time=runtime.clock.now())
+        recorder.log_tree_status(runtime.tree.root)
+        recorder.log_body_poses(world.model, world.data)
+        for i, sent in enumerate(runtime.channel.sent):
+            if i not in logged:
+                logged[i] = False
+                recorder.log_primitive(sent.arm, sent.json)
+            if sent.done and not logged[i]:
+                logged[i] = True
+                recorder.log_result(sent.arm, sent.result)
+
+    if recorder.enabled:
+        world.observe = observe_and_log  # type: ignore[method-assign]
+    t0, c0 = time.perf_counter(), time.process_time()
+    recorder.log_model(world.model, world.data)
+    result = run_episode(world, EpisodeConfig(seed=seed), recorder=recorder, on_tick=on_tick)
+    recorder.log_scalar("trusses_harvested", result.report.totals.harvested)
+    recorder.close()
+    return time.perf_counter() - t0, time.process_time() - c0, float(world.data.time)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sim-s", type=float, default=20.0, help="simulated seconds per run")
     parser.add_argument("--repeat", type=int, default=3, help="runs of each variant (min taken)")
+    parser.add_argument("--demo", action="store_true", help="time the demo's real episode")
     args = parser.parse_args()
     base, rec = [], []
     with tempfile.TemporaryDirectory() as tmp:
         rrd = Path(tmp) / "bench.rrd"
         for _ in range(args.repeat):
-            base.append(episode(NullRecorder(), args.sim_s))
-            rec.append(episode(Recorder.create(rrd=rrd), args.sim_s))
+            if args.demo:
+                base.append(demo_episode(None))
+                rec.append(demo_episode(rrd))
+            else:
+                base.append(episode(NullRecorder(), args.sim_s))
+                rec.append(episode(Recorder.create(rrd=rrd), args.sim_s))
         size = rrd.stat().st_size
-    print(f"sim time per run:        {args.sim_s:.1f} s ({int(args.sim_s / CONTROL_DT)} ticks)")
+    sim_s = rec[0][2] if args.demo else args.sim_s
+    print(f"sim time per run:        {sim_s:.1f} s")
     for i, what in enumerate(("wall", "CPU ")):
         b, r = min(x[i] for x in base), min(x[i] for x in rec)
         runs_b = ", ".join(f"{x[i]:.3f}" for x in base)
@@ -138,7 +192,7 @@ def main() -> None:
         print(f"{what} overhead:          {100.0 * (r - b) / b:.1f} %")
     print(
         f"rrd size:                {size / 1e6:.2f} MB "
-        f"({size / 1e6 * 60.0 / args.sim_s:.2f} MB per simulated minute)"
+        f"({size / 1e6 * 60.0 / sim_s:.2f} MB per simulated minute)"
     )
 
 
