@@ -204,17 +204,30 @@ def run_episode(
     t0 = time.perf_counter()
     perceiver = world.make_perceiver(config.perceiver)
     root = build_tree(config.tree, max_leaf_attempts=config.max_leaf_attempts)
+    recording = recorder is not None and bool(getattr(recorder, "enabled", False))
+    observe = world.observe
+    if recording:
+        from harvest_bt.episode_recording import recording_observe
+
+        observe = recording_observe(world.observe, recorder)
     runtime = TreeRuntime(
         root,
         world.executor,
         perceiver,
-        world.observe,
+        observe,
         recorder=recorder,
         steps_per_tick=config.steps_per_tick,
         working_positions=list(world.working_positions),
         joint_limits=getattr(world, "joint_limits", None),
         profile=getattr(world, "profile", None),
     )
+    if recording:
+        from harvest_bt.episode_recording import attach_recording, log_ground_truth
+
+        attach_recording(
+            runtime, recorder, getattr(world, "model", None), getattr(world, "data", None)
+        )
+        log_ground_truth(recorder, list(world.trusses))
     finished = False
     while True:
         if runtime.done:

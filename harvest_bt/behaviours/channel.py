@@ -140,6 +140,10 @@ class PrimitiveChannel:
         self.errors: list[str] = []
         self.base_moves: list[dict[str, Any]] = []
         self._by_handle: dict[Any, SentPrimitive] = {}
+        #: Called with the record right after a primitive reached the executor.
+        self.on_sent: list[Callable[[SentPrimitive], None]] = []
+        #: Called with the record once, when its result first turns terminal.
+        self.on_finished: list[Callable[[SentPrimitive], None]] = []
 
     # ------------------------------------------------------------------ sending
     def send(self, primitive: Any, *, node: str, truss: str = "") -> Any:
@@ -176,6 +180,8 @@ class PrimitiveChannel:
         )
         self.sent.append(record)
         self._by_handle[handle] = record
+        for listener in self.on_sent:
+            listener(record)
         return handle
 
     def move_base(self, position: float, *, node: str, speed: float = 1.0) -> Any:
@@ -217,7 +223,11 @@ class PrimitiveChannel:
         result = self.executor.poll(handle)
         record = self._by_handle.get(handle)
         if record is not None:
+            was_done = record.done
             record.result = result
+            if record.done and not was_done:
+                for listener in self.on_finished:
+                    listener(record)
         return result
 
     def cancel(self, handle: Any) -> None:

@@ -72,6 +72,8 @@ class TreeRuntime:
         self.tree = py_trees.trees.BehaviourTree(root)
         self.snapshot = py_trees.visitors.SnapshotVisitor()
         self.tree.visitors.append(self.snapshot)
+        #: Called after every executor control step (e.g. to log body poses).
+        self.step_hooks: list[Callable[[], None]] = []
         self.status_log: list[tuple[int, dict[str, str]]] = []
         self._last_status: dict[str, str] = {}
         self.tree.add_post_tick_handler(self._post_tick)
@@ -110,6 +112,8 @@ class TreeRuntime:
             except HarvestBTError as exc:
                 self.channel.report_error(f"step: {exc}")
                 break
+            for hook in self.step_hooks:
+                hook()
         return self.tree.root.status
 
     @property

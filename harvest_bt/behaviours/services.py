@@ -57,6 +57,7 @@ class Decision:
     answer: dict[str, Any]
     latency_ms: float
     sim_time: float
+    raw: Any = field(default=None, repr=False, compare=False)
 
     def to_report(self) -> dict[str, Any]:
         """The report's entry: ``tick, node, truss, question, answer, latency_ms``."""
@@ -107,13 +108,24 @@ class DecisionLog:
         payload.pop("latency_ms", None)
         if extra:
             payload.update(extra)
-        self.add(node, truss, question, payload, float(getattr(answer, "latency_ms", 0.0)))
+        self.add(
+            node, truss, question, payload, float(getattr(answer, "latency_ms", 0.0)), raw=answer
+        )
         return answer
 
     def add(
-        self, node: str, truss: str, question: str, answer: dict[str, Any], latency_ms: float
+        self,
+        node: str,
+        truss: str,
+        question: str,
+        answer: dict[str, Any],
+        latency_ms: float,
+        raw: Any = None,
     ) -> Decision:
-        """Append a decision (and tell the listeners, e.g. the recorder)."""
+        """Append a decision (and tell the listeners, e.g. the recorder).
+
+        ``raw`` is the perceiver's answer object (evidence, images), kept for listeners.
+        """
         decision = Decision(
             tick=self.clock.tick,
             node=node,
@@ -122,10 +134,12 @@ class DecisionLog:
             answer=answer,
             latency_ms=latency_ms,
             sim_time=self.clock.now(),
+            raw=raw,
         )
         self.decisions.append(decision)
         for listener in self.listeners:
             listener(decision)
+        decision.raw = None  # listeners had it; do not keep every answer's images
         return decision
 
     def report(self) -> list[dict[str, Any]]:

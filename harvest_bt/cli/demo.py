@@ -10,6 +10,10 @@ from harvest_bt.behaviours.trees import TREES
 from harvest_bt.episode import APPROACHES, DIFFICULTIES, PERCEIVERS, EpisodeConfig, run_episode
 from primitives.exceptions import HarvestBTError
 
+#: Where ``demo`` writes its report and recording unless told otherwise.
+DEFAULT_REPORT = "harvest-bt-demo.json"
+DEFAULT_RRD = "harvest-bt-demo.rrd"
+
 
 def register(subparsers: Any) -> None:
     """Add the ``demo`` sub-command."""
@@ -27,10 +31,19 @@ def register(subparsers: Any) -> None:
     p.add_argument("--max-leaf-attempts", type=int, default=4)
     p.add_argument("--approach", choices=APPROACHES, default="normal")
     p.add_argument("--max-sim-time", type=float, default=300.0, help="[s] of simulated time")
-    p.add_argument("--report", default=None, help="write the JSON report here")
-    p.add_argument("--rrd", default=None, help="write a Rerun recording here")
+    p.add_argument(
+        "--report", default=DEFAULT_REPORT, help=f"write the JSON report here ({DEFAULT_REPORT})"
+    )
+    p.add_argument(
+        "--rrd", default=DEFAULT_RRD, help=f"write the Rerun recording here ({DEFAULT_RRD})"
+    )
+    p.add_argument("--no-rrd", action="store_true", help="do not write a recording file")
     p.add_argument("--spawn", action="store_true", help="open the Rerun viewer")
-    p.add_argument("--serve-web", action="store_true", help="serve the web viewer")
+    p.add_argument(
+        "--serve-web",
+        action="store_true",
+        help="serve the Rerun web viewer on localhost (kept up until Ctrl-C after the run)",
+    )
     p.add_argument("--no-noise", action="store_true", help="sensor noise off (tests only)")
     p.set_defaults(func=run)
 
@@ -74,11 +87,20 @@ def run(args: argparse.Namespace) -> int:
             max_sim_time_s=args.max_sim_time,
         )
         from harvest_bt.episode import MujocoWorld
+        from harvest_bt.recording import Recorder
 
         world = MujocoWorld(args.seed, args.difficulty, noise=not args.no_noise)
-        if args.rrd or args.spawn or args.serve_web:
-            print("note: the Rerun recording is not wired into demo yet", file=sys.stderr)
-        result = run_episode(world, config)
+        rrd = None if args.no_rrd or not args.rrd else args.rrd
+        recorder = Recorder.create(
+            application_id="harvest-bt demo", rrd=rrd, spawn=args.spawn, serve_web=args.serve_web
+        )
+        try:
+            result = run_episode(world, config, recorder=recorder)
+        finally:
+            if not args.serve_web:
+                recorder.close(serve_for_s=0.0)
+            else:
+                recorder.flush()
     except HarvestBTError as exc:
         print(f"harvest-bt demo: {exc}", file=sys.stderr)
         return 2
@@ -95,4 +117,8 @@ def run(args: argparse.Namespace) -> int:
     if args.report:
         path = report.write(args.report)
         print(f"report: {path}")
+    if rrd:
+        print(f"recording: {rrd} (open with: rerun {rrd})")
+    if args.serve_web:
+        recorder.close(serve_for_s=None)  # serves the web viewer until Ctrl-C
     return 0 if result.finished else 1
