@@ -74,6 +74,7 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
             "errors": [],
             "lat": {},
             "cut_sources": {},
+            "ratios": [],
         }
         for seed in range(first_seed, first_seed + seeds):
             scene = generate(seed, diff)
@@ -109,6 +110,7 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
                 except PerceptionError as e:
                     r["errors"].append(f"seed {seed} {t.id}: {e}")
                     continue
+                r["ratios"].append(occ.ratio)
                 key = (
                     ("tp" if occ.occluded else "fn")
                     if truth_occ
@@ -173,6 +175,8 @@ def summarise(rows: dict) -> dict:
             "leaf_on_share": r["leaf_on"] / r["leaf_n"] if r["leaf_n"] else None,
             "leaf_n": r["leaf_n"],
             "cut_sources": r["cut_sources"],
+            "ratio_min": min(r["ratios"], default=None),
+            "ratio_max": max(r["ratios"], default=None),
             "latency_ms": {
                 q: {
                     "median": float(np.median(v)),
@@ -249,6 +253,12 @@ def main(argv: list[str] | None = None) -> int:
     s = summarise(run(args.seeds, args.perceiver, args.first_seed))
     print(f"perceiver {args.perceiver}, {args.seeds} seeds per class, noise on, 640x480")
     print(table(s))
+    for diff in DIFFICULTIES:
+        r = s[diff]
+        print(
+            f"  {diff}: measured ratio {_f(r['ratio_min'])} .. {_f(r['ratio_max'])}, "
+            f"cut sources {r['cut_sources']}"
+        )
     for diff in DIFFICULTIES:
         for e in s[diff]["errors"]:
             print(f"  {diff}: {e}")

@@ -109,7 +109,7 @@ class ColorConfig:
     region_back_m: float = 0.01
     region_width_m: float = 0.05
     front_margin_m: float = 0.01
-    occluded_ratio: float = 0.05
+    occluded_ratio: float = 0.01
     peduncle_radius_m: float = 0.004
     min_peduncle_px: int = 8
     peduncle_fit_m: float = 0.04
