@@ -1,0 +1,242 @@
+"""Where episodes run: in this process, a local process pool, or Ray.
+
+Every backend runs the same wrapped episode function
+(:func:`harvest_bt.evaluation.task.call_episode`) and yields each
+:class:`~harvest_bt.evaluation.task.EpisodeOutcome` as soon as it finishes, in
+whatever order they finish. An episode depends only on its spec (seeded scene, seeded
+noise, simulated-time limits), so the same seeds give the same outcomes on every
+backend.
+
+Workers start with ``MUJOCO_GL=egl`` (unless set) and one BLAS/OpenMP/OpenCV thread
+each, set in their environment before they import anything: one episode is one core.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+from collections.abc import Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, Protocol
+
+from harvest_bt.evaluation.errors import EvaluationError
+from harvest_bt.evaluation.plan import EpisodeSpec
+from harvest_bt.evaluation.task import EpisodeFn, EpisodeOutcome, call_episode
+
+#: Backend names the CLI offers.
+BACKENDS = ("local", "ray")
+
+#: Environment every worker starts with (values already set by the user win).
+WORKER_ENV: dict[str, str] = {
+    "MUJOCO_GL": "egl",
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "OPENCV_FOR_THREADS_NUM": "1",
+}
+
+
+def worker_env() -> dict[str, str]:
+    """:data:`WORKER_ENV` with the values this process already has kept."""
+    return {k: os.environ.get(k, v) for k, v in WORKER_ENV.items()}
+
+
+def _init_worker() -> None:
+    """Pool initialiser: environment (again, in case of a fork) and one OpenCV thread."""
+    for k, v in worker_env().items():
+        os.environ.setdefault(k, v)
+    with contextlib.suppress(ImportError):
+        import cv2
+
+        cv2.setNumThreads(1)
+
+
+@contextlib.contextmanager
+def _environment(values: dict[str, str]) -> Iterator[None]:
+    """Set environment variables for the block (children spawned in it inherit them)."""
+    old = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+class Backend(Protocol):
+    """Runs episodes and yields their outcomes as they finish."""
+
+    name: str
+    workers: int
+
+    def run(self, fn: EpisodeFn, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeOutcome]:
+        """Run ``fn`` on every spec; yield each outcome when it finishes."""
+        ...
+
+
+class InlineBackend:
+    """One episode after another in this process (tests, debugging)."""
+
+    name = "inline"
+    workers = 1
+
+    def run(self, fn: EpisodeFn, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeOutcome]:
+        """Run the episodes in order."""
+        for spec in specs:
+            yield call_episode(fn, spec)
+
+
+class LocalBackend:
+    """A local process pool (``concurrent.futures``, spawn or forkserver workers).
+
+    Args:
+        workers: Worker processes (>= 1); one episode each at a time.
+        start_method: ``spawn`` (default: a fresh interpreter per worker, which never
+            inherits a GL context or threads) or ``forkserver``.
+    """
+
+    name = "local"
+
+    def __init__(self, workers: int = 1, start_method: str = "spawn") -> None:
+        if not (isinstance(workers, int) and workers >= 1):
+            raise EvaluationError(f"--workers must be an integer >= 1, got {workers!r}")
+        if start_method not in ("spawn", "forkserver"):
+            raise EvaluationError(
+                f"start method {start_method!r} is not valid; valid: ['spawn', 'forkserver']"
+            )
+        self.workers = workers
+        self.start_method = start_method
+
+    def run(self, fn: EpisodeFn, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeOutcome]:
+        """Submit every episode to the pool; yield outcomes as they complete.
+
+        Closing the generator early (an interrupt) cancels what has not started and
+        waits for the running episodes' workers to exit.
+        """
+        if not specs:
+            return
+        ctx = multiprocessing.get_context(self.start_method)
+        with _environment(worker_env()):
+            pool = ProcessPoolExecutor(
+                max_workers=min(self.workers, len(specs)),
+                mp_context=ctx,
+                initializer=_init_worker,
+            )
+            try:
+                pending: dict[Future[EpisodeOutcome], EpisodeSpec] = {
+                    pool.submit(call_episode, fn, s): s for s in specs
+                }
+                while pending:
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        spec = pending.pop(fut)
+                        yield _result(fut, spec)
+            finally:
+                pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _result(fut: Future[EpisodeOutcome], spec: EpisodeSpec) -> EpisodeOutcome:
+    """The outcome of a finished future; a dead worker becomes an error outcome."""
+    try:
+        return fut.result()
+    except Exception as exc:  # a worker that died (BrokenProcessPool) or unpicklable data
+        return EpisodeOutcome(spec.key, None, f"{type(exc).__name__}: {exc}")
+
+
+class RayBackend:
+    """Ray tasks: a local Ray (``num_cpus=workers``) or a running cluster at ``address``.
+
+    The cluster's workers need harvest-bt installed (``pip install harvest-bt[ray]``).
+
+    Args:
+        workers: CPUs of a local Ray (and episodes in flight at once on a cluster).
+        address: ``ray://host:10001``, ``host:6379`` or ``auto``; None starts Ray here.
+    """
+
+    name = "ray"
+
+    def __init__(self, workers: int = 1, address: str | None = None) -> None:
+        if not (isinstance(workers, int) and workers >= 1):
+            raise EvaluationError(f"--workers must be an integer >= 1, got {workers!r}")
+        try:
+            import ray  # noqa: F401
+        except ImportError as exc:
+            raise EvaluationError(
+                "backend 'ray' needs Ray: pip install 'harvest-bt[ray]' (or use --backend local)"
+            ) from exc
+        self.workers = workers
+        self.address = address
+
+    def _init(self) -> bool:
+        """Start or join Ray; True when this backend started it (and must shut it down)."""
+        import ray
+
+        if ray.is_initialized():
+            return False
+        kwargs: dict[str, Any] = {
+            "runtime_env": {"env_vars": worker_env()},
+            "include_dashboard": False,
+            "log_to_driver": False,
+            "logging_level": "ERROR",
+        }
+        if self.address:
+            kwargs["address"] = self.address
+        else:
+            kwargs["num_cpus"] = self.workers
+        try:
+            ray.init(**kwargs)
+        except Exception as exc:  # connection refused, bad address, ...
+            where = self.address or "a local Ray"
+            raise EvaluationError(f"--ray-address {where}: could not start Ray: {exc}") from exc
+        return True
+
+    def run(self, fn: EpisodeFn, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeOutcome]:
+        """Submit the episodes as Ray tasks (a window of 2 per worker); yield as they finish."""
+        if not specs:
+            return
+        import ray
+
+        started = self._init()
+        try:
+            remote = ray.remote(num_cpus=1, max_retries=0)(call_episode)
+            queue = list(specs)
+            window = 2 * self.workers
+            pending: dict[Any, EpisodeSpec] = {}
+            try:
+                while queue or pending:
+                    while queue and len(pending) < window:
+                        spec = queue.pop(0)
+                        pending[remote.remote(fn, spec)] = spec
+                    done, _ = ray.wait(list(pending), num_returns=1)
+                    for ref in done:
+                        spec = pending.pop(ref)
+                        try:
+                            yield ray.get(ref)
+                        except Exception as exc:  # worker died, task error
+                            yield EpisodeOutcome(spec.key, None, f"{type(exc).__name__}: {exc}")
+            finally:
+                for ref in pending:
+                    with contextlib.suppress(Exception):
+                        ray.cancel(ref, force=True)
+        finally:
+            if started:
+                ray.shutdown()
+
+
+def make_backend(name: str, workers: int, ray_address: str | None = None) -> Backend:
+    """The backend called ``name`` (``local`` or ``ray``).
+
+    Raises:
+        EvaluationError: Unknown name (lists the valid ones), bad workers, Ray missing.
+    """
+    if name == "local":
+        if ray_address:
+            raise EvaluationError("--ray-address is only for --backend ray")
+        return LocalBackend(workers)
+    if name == "ray":
+        return RayBackend(workers, ray_address)
+    raise EvaluationError(f"backend {name!r} is not valid; valid: {list(BACKENDS)}")
