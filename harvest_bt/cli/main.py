@@ -21,6 +21,8 @@ COMMANDS: tuple[str, ...] = (
     "schema",
     "demo",
     "tree",
+    "eval",
+    "replay",
 )
 
 
