@@ -81,7 +81,7 @@ class EpisodeConfig:
         perceiver: ``color``, ``oracle`` or ``vlm``.
         tree: A name in :data:`harvest_bt.behaviours.trees.TREES`.
         max_leaf_attempts: Leaf attempts per truss (>= 1).
-        approach: ``normal`` (only this one is implemented by the tree so far).
+        approach: ``normal``, ``candidates`` or ``templates`` (grasp and cut approach).
         max_sim_time_s: Simulated-time limit [s].
         steps_per_tick: Executor control periods per tree tick.
     """
@@ -105,11 +105,6 @@ class EpisodeConfig:
         ):
             if value not in valid:
                 raise SetupError(f"{label} {value!r} is not valid; valid: {list(valid)}")
-        if self.approach != "normal":
-            raise SetupError(
-                f"approach {self.approach!r} is not implemented by the tree yet; valid now: "
-                "['normal']"
-            )
         if not (isinstance(self.max_leaf_attempts, int) and self.max_leaf_attempts >= 1):
             raise SetupError(
                 f"max_leaf_attempts must be an integer >= 1, got {self.max_leaf_attempts!r}"
@@ -203,7 +198,9 @@ def run_episode(
     """
     t0 = time.perf_counter()
     perceiver = world.make_perceiver(config.perceiver)
-    root = build_tree(config.tree, max_leaf_attempts=config.max_leaf_attempts)
+    root = build_tree(
+        config.tree, max_leaf_attempts=config.max_leaf_attempts, approach=config.approach
+    )
     recording = recorder is not None and bool(getattr(recorder, "enabled", False))
     observe = world.observe
     if recording:

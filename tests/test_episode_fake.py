@@ -112,7 +112,10 @@ def test_sim_time_limit_ends_episode():
             "difficulty 'extreme' is not valid; valid: ['easy', 'moderate'",
         ),
         ({"perceiver": "eyes"}, "perceiver 'eyes' is not valid; valid: ['color', 'oracle', 'vlm']"),
-        ({"approach": "templates"}, "not implemented by the tree yet"),
+        (
+            {"approach": "sideways"},
+            "approach 'sideways' is not valid; valid: ['normal', 'candidates', 'templates']",
+        ),
         ({"max_leaf_attempts": 0}, "max_leaf_attempts must be an integer >= 1"),
     ],
 )

@@ -6,6 +6,7 @@ from typing import Any, Literal
 
 from harvest_bt.approach.primitive_fields import approach_fields
 from harvest_bt.approach.strategy import STRATEGIES, ApproachChoice
+from harvest_bt.behaviours.cut_pose import cut_approach
 from harvest_bt.behaviours.errors import SetupError
 from harvest_bt.behaviours.perceiving import PerceivingNode
 from harvest_bt.behaviours.primitive_action import NodeFailure, PrimitiveAction
@@ -31,6 +32,10 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         approach: Approach strategy, ``normal`` (the executor's default, along the
             plant-wall normal), ``candidates`` or ``templates``
             (:func:`harvest_bt.approach.choose_approach`).
+        across_peduncle: With ``normal``: send the approach that puts the blades
+            across the peduncle axis the perceiver gave
+            (:func:`harvest_bt.behaviours.cut_pose.cut_approach`; the executor's
+            default +x cannot cross a near-horizontal peduncle). False: no approach.
     """
 
     SERVICES = ("clock", "channel", "arms", "perceiver", "observe", "decisions")
@@ -44,8 +49,10 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         offset: tuple[float, float, float] = STEREO_CUT_OFFSET,
         speed: float = 1.0,
         approach: str = "normal",
+        across_peduncle: bool = True,
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
+        self.across_peduncle = bool(across_peduncle)
         if approach not in STRATEGIES:
             raise SetupError(f"{self.name}: approach {approach!r}; valid: {list(STRATEGIES)}")
         self.approach = approach
@@ -63,6 +70,7 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             raise NodeFailure("failed", "no target")
         primitive: dict[str, Any] = {"arm": self.arm, "action": "cut_and_grip", "speed": self.speed}
         obs = None
+        answer: Any = None
         if self.source == "offset":
             point = [float(p) + o for p, o in zip(target.position, self.offset, strict=True)]
             self.bb.cut_point = None
@@ -76,6 +84,12 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             point = [float(c) for c in answer.point]
         primitive["target"] = [round(c, 5) for c in point]
         self.bb.cut_point_estimated = tuple(primitive["target"])
+        if self.approach == "normal" and self.across_peduncle and self.source == "perceiver":
+            # Blades across the perceived peduncle, claws on the truss side (see
+            # harvest_bt.behaviours.cut_pose); without an axis, the executor's default.
+            approach = cut_approach(getattr(answer, "axis", None), self.arm)
+            if approach is not None:
+                primitive["approach"] = list(approach)
         if self.approach != "normal":
             try:
                 fields, self.last_approach = approach_fields(

@@ -36,13 +36,17 @@ DEFAULT_MAX_LEAF_ATTEMPTS = 4
 MAX_FAILED_ATTEMPTS = 3
 
 
-def leaf_attempt(re_evaluate: bool = True) -> Behaviour:
+def leaf_attempt(re_evaluate: bool = True, approach: str = "normal") -> Behaviour:
     """One leaf attempt: grasp and lift the occluding leaf, then (optionally) look again.
 
     Without re-evaluation the attempt trusts the lift: it marks the cut point visible.
+
+    Args:
+        re_evaluate: Look again after the lift.
+        approach: Approach strategy of the grasp (``normal``, ``candidates``, ``templates``).
     """
     seq = py_trees.composites.Sequence(name="Leaf attempt", memory=True)
-    seq.add_child(GraspLeaf())
+    seq.add_child(GraspLeaf(approach=approach))
     if re_evaluate:
         seq.add_child(ReEvaluate())
     else:
@@ -77,6 +81,7 @@ def copick_loop(
     re_evaluate: bool = True,
     cut_source: CutSource = "perceiver",
     name: str = "CoPick",
+    approach: str = "normal",
 ) -> Behaviour:
     """CoPickVLM for the current target: uncover, cut-and-grip, place, release the leaf.
 
@@ -86,6 +91,8 @@ def copick_loop(
         re_evaluate: Look again after each lift (False: trust the lift).
         cut_source: ``perceiver`` (Q3) or ``offset`` (fruit centre + fixed offset).
         name: Name of the subtree's root.
+        approach: Approach strategy of the grasp and the cut (``normal``,
+            ``candidates``, ``templates``).
     """
     seq = py_trees.composites.Sequence(name=name, memory=True)
     seq.add_children(
@@ -93,11 +100,11 @@ def copick_loop(
             OcclusionCheck(),
             LeafLoop(
                 "Uncover",
-                leaf_attempt(re_evaluate),
+                leaf_attempt(re_evaluate, approach),
                 max_attempts=max_leaf_attempts,
                 max_failed=max_failed,
             ),
-            CutAndGrip(source=cut_source),
+            CutAndGrip(source=cut_source, approach=approach),
             Place(),
             ReleaseLeaf(),
         ]
@@ -105,10 +112,12 @@ def copick_loop(
     return seq
 
 
-def cut_only(cut_source: CutSource = "perceiver", name: str = "Cut only") -> Behaviour:
+def cut_only(
+    cut_source: CutSource = "perceiver", name: str = "Cut only", approach: str = "normal"
+) -> Behaviour:
     """Single-arm baseline: cut-and-grip and place, leaves left where they are."""
     seq = py_trees.composites.Sequence(name=name, memory=True)
-    seq.add_children([OcclusionCheck(), CutAndGrip(source=cut_source), Place()])
+    seq.add_children([OcclusionCheck(), CutAndGrip(source=cut_source, approach=approach), Place()])
     return seq
 
 

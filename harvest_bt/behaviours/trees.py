@@ -28,24 +28,29 @@ from harvest_bt.behaviours.idioms import (
 Behaviour = py_trees.behaviour.Behaviour
 
 
-def _copick(max_leaf_attempts: int) -> Behaviour:
-    return harvest_row(copick_loop(max_leaf_attempts), name="copick")
+def _copick(max_leaf_attempts: int, approach: str = "normal") -> Behaviour:
+    return harvest_row(copick_loop(max_leaf_attempts, approach=approach), name="copick")
 
 
-def _no_reevaluate(max_leaf_attempts: int) -> Behaviour:
-    return harvest_row(copick_loop(max_leaf_attempts, re_evaluate=False), name="no_reevaluate")
+def _no_reevaluate(max_leaf_attempts: int, approach: str = "normal") -> Behaviour:
+    return harvest_row(
+        copick_loop(max_leaf_attempts, re_evaluate=False, approach=approach),
+        name="no_reevaluate",
+    )
 
 
-def _offset_cut(max_leaf_attempts: int) -> Behaviour:
-    return harvest_row(copick_loop(max_leaf_attempts, cut_source="offset"), name="offset_cut")
+def _offset_cut(max_leaf_attempts: int, approach: str = "normal") -> Behaviour:
+    return harvest_row(
+        copick_loop(max_leaf_attempts, cut_source="offset", approach=approach), name="offset_cut"
+    )
 
 
-def _single_arm(max_leaf_attempts: int) -> Behaviour:
-    return harvest_row(cut_only(), arms=("left",), name="single_arm")
+def _single_arm(max_leaf_attempts: int, approach: str = "normal") -> Behaviour:
+    return harvest_row(cut_only(approach=approach), arms=("left",), name="single_arm")
 
 
 #: Tree builders by name.
-TREES: dict[str, Callable[[int], Behaviour]] = {
+TREES: dict[str, Callable[..., Behaviour]] = {
     "copick": _copick,
     "single_arm": _single_arm,
     "offset_cut": _offset_cut,
@@ -54,13 +59,17 @@ TREES: dict[str, Callable[[int], Behaviour]] = {
 
 
 def build_tree(
-    name: str = "copick", max_leaf_attempts: int = DEFAULT_MAX_LEAF_ATTEMPTS
+    name: str = "copick",
+    max_leaf_attempts: int = DEFAULT_MAX_LEAF_ATTEMPTS,
+    approach: str = "normal",
 ) -> Behaviour:
     """Build a named tree (no simulator needed: ``setup`` comes later).
 
     Args:
         name: One of :data:`TREES`.
         max_leaf_attempts: Most leaf attempts per truss (>= 1).
+        approach: Approach strategy of grasps and cuts (``normal``, ``candidates``,
+            ``templates``).
 
     Raises:
         SetupError: Unknown name (the message lists the valid ones) or bad attempts.
@@ -69,4 +78,4 @@ def build_tree(
         raise SetupError(f"unknown tree {name!r}; valid trees: {sorted(TREES)}")
     if not (isinstance(max_leaf_attempts, int) and max_leaf_attempts >= 1):
         raise SetupError(f"max_leaf_attempts must be an integer >= 1, got {max_leaf_attempts!r}")
-    return TREES[name](max_leaf_attempts)
+    return TREES[name](max_leaf_attempts, approach=approach)
