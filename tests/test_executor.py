@@ -1,5 +1,6 @@
 """Executor on the project's robot: reaches, limits, failures, cuts (real MuJoCo + mink)."""
 
+import mujoco
 import numpy as np
 import pytest
 from executor_scenes import plant_scene, robot_only, truss
@@ -89,33 +90,27 @@ def test_unreachable_target_ends_calmly_within_timeout():
     assert max(speed_max) <= 3.14 + 1e-6  # the model's joint speed limit
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known failure: at gain 0.05 / 100 Hz the arms still reach -5 mm (penetration); "
-    "the collision gain is not tuned yet",
-)
-def test_concurrent_primitives_keep_the_arms_apart():
+def test_200_random_concurrent_primitive_pairs_keep_the_arms_apart():
+    """Both arms move at once to random targets (cancelled mid-way half the time)."""
     model, data = robot_only()
     ex = Executor(model, data)
     rng = np.random.default_rng(3)
     left, right = ex.ik.arms["left"].geoms, ex.ik.arms["right"].geoms
-    import mujoco
-
     ft = np.empty(6)
     closest = 1.0
-    for _ in range(60):
+    pairs = 0
+    while pairs < 200:
         hs = []
         for arm in ("left", "right"):
             side = 1.0 if arm == "left" else -1.0
             target = [rng.uniform(0.3, 0.6), side * rng.uniform(-0.15, 0.25), rng.uniform(0.8, 1.3)]
-            if ex.busy(arm):
-                continue
             hs.append(
                 ex.submit(
                     {"arm": arm, "action": "move", "target": target, "approach": [1.0, 0.0, 0.0]}
                 )
             )
-        for _ in range(80):
+        pairs += 1
+        for _ in range(int(rng.integers(30, 90))):
             ex.step()
             _limits_ok(ex)
             d = min(mujoco.mj_geomDistance(model, data, a, b, 0.1, ft) for a in left for b in right)
@@ -123,7 +118,54 @@ def test_concurrent_primitives_keep_the_arms_apart():
         for h in hs:
             if not ex.poll(h).done:
                 ex.cancel(h)
-    assert closest >= ex.ik.min_distances["arm_arm"] - 0.002, closest
+        while ex.busy("left") or ex.busy("right"):
+            ex.step()
+    assert closest >= ex.ik.min_distances["arm_arm"], closest
+
+
+def test_collision_limit_keeps_the_pairs_mink_would_drop():
+    """Pairs between an arm's first links and the torso or the world stay watched."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    names = {
+        (model.body(model.geom_bodyid[a]).name, model.body(model.geom_bodyid[b]).name)
+        for a, b, _ in ex.ik.pairs
+    }
+    flat = {n for pair in names for n in pair}
+    # Arm-arm: every collision geom of one arm against every one of the other.
+    assert len(ex.ik.pair_groups["arm_arm"]) == len(ex.ik.arms["left"].geoms) * len(
+        ex.ik.arms["right"].geoms
+    )
+    # The upper arm and the tools are watched against the torso (mink's parent-child
+    # filter drops first links welded next to it).
+    assert any("right/upper_arm_link" in p and "torso" in " ".join(p) for p in names), names
+    assert {"left/cutter", "right/hand"} <= flat
+    # Rigid parts: the bin is watched against both tools.
+    bin_pairs = [p for p in names if "bin" in p]
+    assert {"left/cutter", "right/hand"} <= {n for p in bin_pairs for n in p}, bin_pairs
+    # Never a pair within one arm or an arm's mount/shoulder against the torso it sits on.
+    for a, b, _ in ex.ik.pairs:
+        ba, bb = model.body(model.geom_bodyid[a]).name, model.body(model.geom_bodyid[b]).name
+        assert ba.split("/")[0] != bb.split("/")[0] or ba.split("/")[0] not in ("left", "right")
+        assert not ({ba, bb} & {"left/shoulder_link", "right/shoulder_link"} and "torso" in ba + bb)
+
+
+def test_fast_ik_matches_mink_solve_ik():
+    """The reduced QP gives mink.solve_ik's step (frozen dofs eliminated, not constrained)."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    rng = np.random.default_rng(0)
+    for k in range(30):
+        targets = {}
+        for arm in ("left", "right") if k % 3 else ("right",):
+            s = ex.ik.arms[arm].site
+            pos = data.site_xpos[s] + rng.uniform(-0.05, 0.05, 3)
+            targets[arm] = (pos, quat_from_matrix(data.site_xmat[s].reshape(3, 3)))
+        q = data.qpos.copy()
+        fast = ex.ik.solve(q, targets)
+        ref = ex.ik.solve_reference(q, targets)
+        assert np.allclose(fast, ref, atol=1e-8), np.max(np.abs(fast - ref))
+        assert np.any(np.abs(fast) > 1e-3)
 
 
 def test_busy_arm_and_invalid_primitive_raise():

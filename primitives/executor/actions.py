@@ -48,7 +48,7 @@ CLAW_REACH_M: float = 0.012
 #: ... and within the pads' half-width plus the peduncle radius along tool y [m].
 CLAW_HALF_WIDTH_M: float = 0.012
 #: Depth range of the pads along the tool axis, relative to the claw centre [m].
-CLAW_DEPTH_M: tuple[float, float] = (-0.025, 0.047)
+CLAW_DEPTH_M: tuple[float, float] = (-0.027, 0.008)
 #: Claw opening when they close on a peduncle, unless the primitive gives one [m].
 CLAW_CLOSED_M: float = 0.006
 #: Height of the tool above a place's position when it lets go [m].

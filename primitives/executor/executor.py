@@ -162,6 +162,17 @@ class Executor:
         self._lim_adr = model.jnt_qposadr[lim]
         self._lim_lo = model.jnt_range[lim, 0] + 1e-9
         self._lim_hi = model.jnt_range[lim, 1] - 1e-9
+        # Servo lead per arm joint [s]: (kv + joint damping) / kp of its position actuator.
+        self._lead = {}
+        self._ctrl_lo, self._ctrl_hi = {}, {}
+        for a in ARMS:
+            acts = self.ik.arms[a].actuators
+            kp = model.actuator_gainprm[acts, 0]
+            kv = -model.actuator_biasprm[acts, 2]
+            self._lead[a] = (kv + model.dof_damping[self.ik.arms[a].dofadr]) / kp
+            self._ctrl_lo[a] = model.actuator_ctrlrange[acts, 0].copy()
+            self._ctrl_hi[a] = model.actuator_ctrlrange[acts, 1].copy()
+        self.v_cmd_prev_moving = dict.fromkeys(ARMS, False)
         # Hold everything where it is: the arms' and tools' current commands.
         for a in ARMS:
             data.ctrl[self.ik.arms[a].actuators] = self.q_cmd[a]
@@ -464,48 +475,61 @@ class Executor:
         return fk.site_xpos[self.ik.arms[arm].site].copy()
 
     def _command(self) -> None:
+        """One IK solve for every arm that moves this period, then the actuator commands.
+
+        Reaches give the IK a tool target; joint-space paths (home) and stops give it
+        a joint step to track: every motion passes the collision and joint limits.
+        """
         now = self.sim_time
         dt = self.control_dt
         targets: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        steps: dict[str, np.ndarray] = {}
         for arm in ARMS:
             ctx = self.ctx[arm]
+            stop = self._stopping[arm]
             if ctx.reach is not None:
                 targets[arm] = ctx.reach.ik_target(now + dt)
-        if targets:
+            elif ctx.joint_path is not None:
+                steps[arm] = ctx.joint_command(now + dt) - self.q_cmd[arm]
+            elif stop is not None:
+                v0, t0, dur = stop
+                tau = min((now + dt - t0) / dur, 1.0)
+                if tau >= 1.0:
+                    self._stopping[arm] = None
+                    pending = self._pending[arm]
+                    if pending is not None:
+                        self._pending[arm] = None
+                        self._start(pending)
+                else:
+                    steps[arm] = v0 * (1.0 - 3.0 * tau**2 + 2.0 * tau**3) * dt
+        v = None
+        if targets or steps:
             q = self.data.qpos.copy()
             for arm in ARMS:
                 q[self.ik.arms[arm].qadr] = self.q_cmd[arm]
             q[self._lim_adr] = np.clip(q[self._lim_adr], self._lim_lo, self._lim_hi)
             t0 = time.perf_counter()
-            v = self.ik.solve(q, targets)
+            v = self.ik.solve(q, targets, steps)
             self.ik_time_s += time.perf_counter() - t0
             self.ik_calls += 1
         for arm in ARMS:
             idx = self.ik.arms[arm]
-            ctx = self.ctx[arm]
-            stop = self._stopping[arm]
-            if arm in targets:
+            if v is not None and (arm in targets or arm in steps):
                 qd = v[idx.dofadr]
-            elif ctx.joint_path is not None:
-                q_next = ctx.joint_command(now + dt)
-                qd = (q_next - self.q_cmd[arm]) / dt
-            elif stop is not None:
-                v0, t0, dur = stop
-                tau = min((now + dt - t0) / dur, 1.0)
-                qd = v0 * (1.0 - 3.0 * tau**2 + 2.0 * tau**3)
-                if tau >= 1.0:
-                    self._stopping[arm] = None
-                    qd = np.zeros(6)
-                    pending = self._pending[arm]
-                    if pending is not None:
-                        self._pending[arm] = None
-                        self._start(pending)
             else:
                 qd = np.zeros(6)
             self.v_cmd[arm] = qd
-            q_new = np.clip(self.q_cmd[arm] + qd * dt, idx.lower, idx.upper)
-            self.q_cmd[arm] = q_new
-            self.data.ctrl[idx.actuators] = q_new
+            if arm in targets or arm in steps:
+                q_new = np.clip(self.q_cmd[arm] + qd * dt, idx.lower, idx.upper)
+                self.q_cmd[arm] = q_new
+                # Velocity lead: a position servo trails a joint moving at qd by
+                # lead * qd; commanding that much ahead makes the joint track q_new.
+                self.data.ctrl[idx.actuators] = np.clip(
+                    q_new + self._lead[arm] * qd, self._ctrl_lo[arm], self._ctrl_hi[arm]
+                )
+            elif self.v_cmd_prev_moving[arm]:
+                self.data.ctrl[idx.actuators] = self.q_cmd[arm]
+            self.v_cmd_prev_moving[arm] = arm in targets or arm in steps
 
     def _observe(self) -> None:
         events = self.contacts.update(self.data)

@@ -10,11 +10,16 @@ arm being driven this period (rail, waist, fingers, claws, blade, leaf hinges, t
 joints, and an idle arm) is frozen with a :class:`mink.DofFreezingTask` equality
 constraint, so the IK never moves a passive body or an arm that holds still.
 
-The collision limit bounds the approach velocity of each geom pair by
-``gain * (d - d_min) / dt``. At the 100 Hz control rate its default gain (0.85) lets
-the arms close to a few mm when 20 mm is asked, because the tool moves up to 10 mm per
-period and the position actuators lag the command; :data:`COLLISION_GAIN` was measured
-(see ``tests/test_executor_ik.py``) to hold :data:`MIN_DISTANCE_M`.
+The collision limit bounds the approach *displacement* of each geom pair over one
+period by ``gain * (d - d_min) / dt`` (mink's convention): with its default gain (0.85)
+at 100 Hz that is 85 times the margin, no limit at all, and the arms touched. The gain
+used is :data:`COLLISION_STEP_FRACTION` times ``dt``: a pair closes at most that
+fraction of its remaining margin per period (measured in ``tests/test_executor.py``
+to hold :data:`MIN_DISTANCE_M` over random concurrent primitive pairs).
+
+:meth:`DualArmIK.solve` evaluates the same QP as :func:`mink.solve_ik` would
+(:meth:`DualArmIK.solve_reference`) but over the driven joints only, which is
+about ten times faster in a scene with many passive dofs.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import daqp
 import mink
 import mink.limits
 import mujoco
@@ -30,6 +36,11 @@ import numpy as np
 from mink.limits.collision_avoidance_limit import compute_contact_normal_jacobian
 
 from primitives.exceptions import HarvestBTError
+
+try:  # mink's compiled Lie-group ops (present in mink's wheels)
+    from mink.lie import _lie_ops_c as _lie
+except ImportError:  # pragma: no cover - pure-Python mink build
+    _lie = None
 
 #: Arm joint names (without the ``left/`` / ``right/`` prefix), base to tool.
 ARM_JOINTS: tuple[str, ...] = (
@@ -44,10 +55,22 @@ ARMS: tuple[str, ...] = ("left", "right")
 
 #: Minimum distance the IK keeps between the arms and from rigid parts [m].
 MIN_DISTANCE_M: float = 0.02
+#: Added to every pair's minimum distance in the IK: the position servos lag the
+#: commanded joints by up to ~2 mm at the tool, so the real distance holds (measured).
+TRACKING_MARGIN_M: float = 0.003
 #: Distance below which a geom pair enters the collision limit [m].
-DETECTION_DISTANCE_M: float = 0.05
-#: Gain of the collision-avoidance limit at the 100 Hz control rate (measured).
-COLLISION_GAIN: float = 0.05
+DETECTION_DISTANCE_M: float = 0.06
+#: Fraction of the margin ``d - d_min`` a watched pair may close per control period.
+#: mink's collision limit bounds the *displacement* of a period by
+#: ``gain * (d - d_min) / dt``, so its gain is this fraction times ``dt``: at 100 Hz
+#: its default 0.85 would allow 85 times the margin per period (no limit at all).
+COLLISION_STEP_FRACTION: float = 0.5
+#: mink's configuration-limit gain (its default).
+CONFIGURATION_LIMIT_GAIN: float = 0.95
+#: Weight of a joint-space step (joint path or stop) in the IK QP [1/rad].
+JOINT_STEP_COST: float = 10.0
+#: Global Levenberg-Marquardt damping of the IK QP.
+IK_DAMPING: float = 1e-6
 #: Cost of the tool position error [1/m] and orientation error [1/rad].
 POSITION_COST: float = 1.0
 ORIENTATION_COST: float = 0.5
@@ -186,7 +209,7 @@ PAIR_MIN_DISTANCES: dict[str, float] = {
     "arm_arm": MIN_DISTANCE_M,
     "arm_body": 0.005,
     "arm_rigid": MIN_DISTANCE_M,
-    "tool_rigid": 0.002,
+    "tool_rigid": 0.005,
 }
 #: Bodies (without arm prefix) next to the torso: never watched against it.
 _MOUNT_BODIES: tuple[str, ...] = ("mount", "shoulder_link")
@@ -301,7 +324,12 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         self.max_num_contacts = len(self.geom_id_pairs)
         self._pairs = np.array(pairs, dtype=int).reshape(-1, 2)
         self._dmin = np.asarray(min_distances, dtype=float)
-        self._rsum = model.geom_rbound[self._pairs[:, 0]] + model.geom_rbound[self._pairs[:, 1]]
+        self._ft2 = np.empty(6)
+        self._geoms, inverse = np.unique(self._pairs.reshape(-1), return_inverse=True)
+        inverse = inverse.reshape(-1, 2)
+        self._pa, self._pb = inverse[:, 0], inverse[:, 1]
+        self._aabb_c = model.geom_aabb[self._geoms, :3].copy()
+        self._aabb_h = model.geom_aabb[self._geoms, 3:].copy()
         self._pair_arms = list(pair_arms)
         self._active = np.ones(len(self._pairs), dtype=bool)
         self._driven_cache: dict[frozenset[str], np.ndarray] = {}
@@ -317,14 +345,38 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
     def compute_qp_inequalities(
         self, configuration: mink.Configuration, dt: float
     ) -> mink.limits.Constraint:
-        """Rows ``-n^T J dq <= gain (d - d_min)`` of the pairs within detection range."""
-        model, data = self.model, configuration.data
-        if not len(self._pairs):
+        """Rows ``-n^T J dq <= gain (d - d_min) / dt`` of the pairs within range."""
+        g, h = self.rows(configuration.data, dt, None)
+        if not len(h):
             return mink.limits.Constraint()
-        xpos = data.geom_xpos
-        diff = xpos[self._pairs[:, 0]] - xpos[self._pairs[:, 1]]
-        bound = self._rsum + self.collision_detection_distance
-        near = self._active & (np.einsum("ij,ij->i", diff, diff) <= bound * bound)
+        return mink.limits.Constraint(G=g, h=h)
+
+    def rows(
+        self,
+        data: mujoco.MjData,
+        dt: float,
+        cols: np.ndarray | None,
+        measured: mujoco.MjData | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Constraint rows ``(G, h)`` over the dof columns ``cols`` (None: every dof).
+
+        A broad phase (world boxes of the geoms farther apart than the detection
+        distance) skips most pairs before ``mj_geomDistance``. With ``measured`` (the
+        simulated state, which lags the commanded one), a pair's margin is the smaller
+        of its commanded and measured distances, so a servo lag cannot eat it.
+        """
+        model = self.model
+        ncol = model.nv if cols is None else len(cols)
+        if not len(self._pairs):
+            return np.zeros((0, ncol)), np.zeros(0)
+        # Broad phase: world axis-aligned boxes of the geoms (from their local boxes).
+        g = self._geoms
+        rot = data.geom_xmat[g].reshape(-1, 3, 3)
+        centre = data.geom_xpos[g] + np.einsum("gij,gj->gi", rot, self._aabb_c)
+        half = np.einsum("gij,gj->gi", np.abs(rot), self._aabb_h)
+        a, b = self._pa, self._pb
+        gap = np.abs(centre[a] - centre[b]) - half[a] - half[b]
+        near = self._active & (np.max(gap, axis=1) < self.collision_detection_distance)
         rows, ub = [], []
         for idx in np.flatnonzero(near):
             g1, g2 = self._pairs[idx]
@@ -336,12 +388,20 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
             row = compute_contact_normal_jacobian(
                 model, data, g1, g2, self._fromto, self._normal, self._jac1, self._jac2
             )
+            if measured is not None:
+                dist = min(
+                    dist,
+                    mujoco.mj_geomDistance(
+                        model, measured, g1, g2, self.collision_detection_distance, self._ft2
+                    ),
+                )
             dmin = self._dmin[idx]
             ub.append(self.gain * (dist - dmin) / dt if dist > dmin else 0.0)
-            rows.append((-1.0 if dist >= 0 else 1.0) * row)
+            row = (-1.0 if dist >= 0 else 1.0) * row
+            rows.append(row if cols is None else row[cols])
         if not rows:
-            return mink.limits.Constraint()
-        return mink.limits.Constraint(G=np.array(rows), h=np.array(ub))
+            return np.zeros((0, ncol)), np.zeros(0)
+        return np.array(rows), np.array(ub)
 
 
 class DualArmIK:
@@ -353,7 +413,8 @@ class DualArmIK:
         joint_speed_limits: Per joint name, the largest joint speed [rad/s]; every
             arm joint must have one.
         min_distance: Minimum distance kept between arms and from rigid parts [m].
-        collision_gain: Gain of the collision-avoidance limit in (0, 1].
+        collision_gain: Gain of mink's collision-avoidance limit in (0, 1]; default
+            :data:`COLLISION_STEP_FRACTION` times ``control_dt``.
         detection_distance: Distance at which a geom pair enters the limit [m].
         posture: Posture target (full qpos), e.g. the home keyframe.
     """
@@ -364,12 +425,14 @@ class DualArmIK:
         control_dt: float,
         joint_speed_limits: Mapping[str, float],
         min_distance: float = MIN_DISTANCE_M,
-        collision_gain: float = COLLISION_GAIN,
+        collision_gain: float | None = None,
         detection_distance: float = DETECTION_DISTANCE_M,
         posture: np.ndarray | None = None,
     ) -> None:
         if not control_dt > 0:
             raise IKError(f"control_dt must be > 0 [s], got {control_dt}")
+        if collision_gain is None:
+            collision_gain = COLLISION_STEP_FRACTION * float(control_dt)
         if not 0 < collision_gain <= 1:
             raise IKError(f"collision_gain must be in (0, 1], got {collision_gain}")
         self.model = model
@@ -404,19 +467,36 @@ class DualArmIK:
         self.collision_limit = PairCollisionLimit(
             model,
             [(a, b) for a, b, _ in self.pairs],
-            [d for _, _, d in self.pairs],
+            [d + TRACKING_MARGIN_M for _, _, d in self.pairs],
             [frozenset(geom_arm[g] for g in (a, b) if g in geom_arm) for a, b, _ in self.pairs],
             collision_gain,
             detection_distance,
         )
+        self.collision_gain = float(collision_gain)
         self.limits: list[mink.Limit] = [
-            mink.ConfigurationLimit(model),
+            mink.ConfigurationLimit(model, gain=CONFIGURATION_LIMIT_GAIN),
             mink.VelocityLimit(model, {n: joint_speed_limits[n] for n in arm_joint_names}),
             self.collision_limit,
         ]
         self.min_distance = float(min_distance)
         self._freeze: dict[frozenset[str], mink.DofFreezingTask] = {}
-        self.last_solve_s = 0.0
+        # Per-dof data of the reduced QP (arm dofs; hinges, so qpos and dof match).
+        nv = model.nv
+        self._jac = np.empty((6, nv))
+        self._cols: dict[frozenset[str], np.ndarray] = {}
+        self._qadr_of_dof = np.zeros(nv, dtype=int)
+        self._q_lo = np.full(nv, -np.inf)
+        self._q_hi = np.full(nv, np.inf)
+        self._vmax = np.full(nv, np.inf)
+        for arm in ARMS:
+            idx = self.arms[arm]
+            self._qadr_of_dof[idx.dofadr] = idx.qadr
+            self._q_lo[idx.dofadr] = idx.lower
+            self._q_hi[idx.dofadr] = idx.upper
+            self._vmax[idx.dofadr] = [joint_speed_limits[f"{arm}/{j}"] for j in ARM_JOINTS]
+        self._posture_q = np.array(model.qpos0 if posture is None else posture, dtype=float)
+        self._posture_w = POSTURE_COST
+        self._cfg_gain = CONFIGURATION_LIMIT_GAIN
 
     def _freezer(self, active: frozenset[str]) -> mink.DofFreezingTask:
         task = self._freeze.get(active)
@@ -429,22 +509,128 @@ class DualArmIK:
             self._freeze[active] = task
         return task
 
+    def _arm_frame_residual(
+        self, arm: str, pos: np.ndarray, quat: np.ndarray, cols: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """The FrameTask residual of one arm over the driven columns ``cols``.
+
+        The same quantities :meth:`mink.FrameTask.compute_qp_residual` forms (right
+        minus error in the tool frame, body Jacobian through ``jlog``, cost weights and
+        the Levenberg-Marquardt term), evaluated with mink's native Lie-group ops on the
+        driven columns only.
+        """
+        task = self.frame_tasks[arm]
+        data = self.configuration.data
+        if _lie is None:  # pragma: no cover - pure-Python mink: its own (slower) path
+            task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3(quat), pos))
+            wj, we, mu = task.compute_qp_residual(self.configuration)
+            return wj[:, cols], we, mu
+        site = self.arms[arm].site
+        xmat = data.site_xmat[site]
+        frame = np.empty(7)
+        mujoco.mju_mat2Quat(frame[:4], xmat)
+        frame[4:] = data.site_xpos[site]
+        target = np.empty(7)
+        target[:4] = quat
+        target[4:] = pos
+        jac = self._jac
+        mujoco.mj_jacSite(self.model, data, jac[:3], jac[3:], site)
+        jac_local = _lie.se3_rotation_adjoint_from_xmat(xmat) @ jac[:, cols]
+        error = _lie.se3_rminus(target, frame)
+        jacobian = -_lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)) @ jac_local
+        cost = task.cost
+        weighted_error = cost * (-task.gain * error)
+        mu = task.lm_damping * float(weighted_error @ weighted_error)
+        return cost[:, None] * jacobian, weighted_error, mu
+
     def solve(
         self,
         q: np.ndarray,
         targets: Mapping[str, tuple[np.ndarray, np.ndarray]],
+        joint_steps: Mapping[str, np.ndarray] | None = None,
+        measured: mujoco.MjData | None = None,
     ) -> np.ndarray:
         """Joint velocity [rad/s or m/s per dof, shape (nv,)] towards the targets.
+
+        The QP is mink's (:meth:`solve_reference` builds it with
+        :func:`mink.solve_ik`): the frame tasks of the driven arms, the posture task,
+        the configuration, velocity and collision limits, every other dof frozen. Here
+        the frozen dofs are eliminated instead of constrained (the same optimum), so
+        daqp solves a QP over the 6 or 12 driven arm joints only, with the joint limits
+        as simple bounds; :func:`tests.test_executor_ik` checks both agree.
 
         Args:
             q: Configuration to linearise about (full qpos; the arm joints hold the
                 commanded positions).
             targets: Per driven arm, the tool target ``(position [m], quat wxyz)``.
-                Arms not named are frozen.
+            joint_steps: Per arm moved in joint space (a joint path, a stop), the
+                wanted joint displacement over this period [rad]: tracked with
+                :data:`JOINT_STEP_COST` under the same limits, so a joint-space move
+                also keeps the minimum distances. Arms in neither are frozen.
+            measured: The simulated state, when the pairs' measured distances should
+                also count (see :meth:`PairCollisionLimit.rows`).
         """
         cfg = self.configuration
-        # Forward kinematics only (mink's update also builds the equality constraints,
-        # which no task here uses).
+        data = cfg.data
+        data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, data)
+        mujoco.mj_comPos(self.model, data)
+        joint_steps = joint_steps or {}
+        driven = frozenset(targets) | frozenset(joint_steps)
+        cols = self._cols.get(driven)
+        if cols is None:
+            cols = np.concatenate([self.arms[a].dofadr for a in ARMS if a in driven])
+            self._cols[driven] = cols
+        n = len(cols)
+        wj, we, mu = [], [], 0.0
+        for arm, (pos, quat) in targets.items():
+            j, e, m = self._arm_frame_residual(arm, pos, quat, cols)
+            wj.append(j)
+            we.append(e)
+            mu += m
+        for arm, step in joint_steps.items():
+            sel = np.zeros((6, n))
+            start = int(np.flatnonzero(cols == self.arms[arm].dofadr[0])[0])
+            sel[:, start : start + 6] = np.eye(6) * JOINT_STEP_COST
+            wj.append(sel)
+            we.append(JOINT_STEP_COST * np.asarray(step, dtype=float))
+        # Posture task (identity Jacobian on the driven dofs; hinges, so q - q*).
+        qadr = self._qadr_of_dof[cols]
+        wj.append(self._posture_w * np.eye(n))
+        we.append(self._posture_w * -(q[qadr] - self._posture_q[qadr]))
+        w = np.vstack(wj)
+        hess = w.T @ w
+        hess.flat[:: n + 1] += IK_DAMPING + mu
+        c = -(np.concatenate(we) @ w)
+        # Configuration limit (mink's gain) and velocity limit as simple bounds on dq.
+        qc = q[qadr]
+        vmax = self._vmax[cols] * self.dt
+        upper = np.minimum(self._cfg_gain * (self._q_hi[cols] - qc), vmax)
+        lower = np.maximum(-self._cfg_gain * (qc - self._q_lo[cols]), -vmax)
+        self.collision_limit.set_driven(driven)
+        g, h = self.collision_limit.rows(data, self.dt, cols, measured)
+        bupper = np.concatenate([upper, h])
+        blower = np.concatenate([lower, np.full(len(h), -1e30)])
+        sense = np.zeros(len(bupper), dtype=np.int32)
+        x, _, flag, _ = daqp.solve(hess, c, g, bupper, blower, sense)
+        v = np.zeros(self.model.nv)
+        if flag < 1:
+            return v
+        v[cols] = np.asarray(x) / self.dt
+        return v
+
+    def solve_reference(
+        self,
+        q: np.ndarray,
+        targets: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    ) -> np.ndarray:
+        """The same step as :meth:`solve`, built and solved by :func:`mink.solve_ik`.
+
+        Slower (the QP spans every dof of the scene, the frozen ones held by a
+        :class:`mink.DofFreezingTask`); kept as the reference the fast path is tested
+        against.
+        """
+        cfg = self.configuration
         cfg.data.qpos[:] = q
         mujoco.mj_kinematics(self.model, cfg.data)
         mujoco.mj_comPos(self.model, cfg.data)
@@ -461,7 +647,7 @@ class DualArmIK:
                 tasks,
                 self.dt,
                 SOLVER,
-                damping=1e-6,
+                damping=IK_DAMPING,
                 limits=self.limits,
                 constraints=constraints,
             )

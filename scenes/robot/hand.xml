@@ -6,7 +6,9 @@
   centre line), coupled equal by the equality "finger_coupling".
   Actuator "grip": position actuator on the tendon "grip_width" = finger_a + finger_b,
   so ctrl is the opening width between the pads in [m], 0 .. 0.08; pinch force <= 20 N.
-  Site "tcp": the pinch point between the fingertips, +z the approach direction.
+  Site "tcp": the pinch point between the finger pads, 8 mm in from the fingertips
+  (fingers 30 mm long, ending at z = 0.09), +z the approach direction. The palm is
+  kept small so that the hand can pinch a leaf a few cm from the stem.
 -->
 <mujoco model="hand">
   <compiler angle="radian" autolimits="true"/>
@@ -28,21 +30,21 @@
     <body name="hand" childclass="hand" gravcomp="1">
       <inertial mass="0.4" pos="0 0 0.03" diaginertia="0.0005 0.0005 0.0004"/>
       <geom class="hand_visual" type="cylinder" size="0.035 0.01" pos="0 0 0.01"/>
-      <geom class="hand_visual" type="box" size="0.055 0.025 0.02" pos="0 0 0.04"/>
-      <geom class="hand_collision" type="box" size="0.055 0.025 0.02" pos="0 0 0.04"/>
+      <geom class="hand_visual" type="box" size="0.04 0.02 0.02" pos="0 0 0.04"/>
+      <geom class="hand_collision" type="box" size="0.04 0.02 0.02" pos="0 0 0.04"/>
       <body name="finger_a_link" pos="0 0 0.06" gravcomp="1">
-        <inertial mass="0.05" pos="0.01 0 0.03" diaginertia="1e-5 1e-5 1e-5"/>
+        <inertial mass="0.03" pos="0.006 0 0.015" diaginertia="1e-5 1e-5 1e-5"/>
         <joint name="finger_a" axis="1 0 0"/>
-        <geom class="hand_visual" type="box" size="0.006 0.012 0.03" pos="0.006 0 0.03" rgba="0.8 0.55 0.1 1"/>
-        <geom class="hand_collision" type="box" size="0.006 0.012 0.03" pos="0.006 0 0.03"/>
+        <geom class="hand_visual" type="box" size="0.006 0.012 0.015" pos="0.006 0 0.015" rgba="0.8 0.55 0.1 1"/>
+        <geom class="hand_collision" type="box" size="0.006 0.012 0.015" pos="0.006 0 0.015"/>
       </body>
       <body name="finger_b_link" pos="0 0 0.06" gravcomp="1">
-        <inertial mass="0.05" pos="-0.01 0 0.03" diaginertia="1e-5 1e-5 1e-5"/>
+        <inertial mass="0.03" pos="-0.006 0 0.015" diaginertia="1e-5 1e-5 1e-5"/>
         <joint name="finger_b" axis="-1 0 0"/>
-        <geom class="hand_visual" type="box" size="0.006 0.012 0.03" pos="-0.006 0 0.03" rgba="0.8 0.55 0.1 1"/>
-        <geom class="hand_collision" type="box" size="0.006 0.012 0.03" pos="-0.006 0 0.03"/>
+        <geom class="hand_visual" type="box" size="0.006 0.012 0.015" pos="-0.006 0 0.015" rgba="0.8 0.55 0.1 1"/>
+        <geom class="hand_collision" type="box" size="0.006 0.012 0.015" pos="-0.006 0 0.015"/>
       </body>
-      <site name="tcp" pos="0 0 0.08" size="0.004" rgba="1 0 0 1" group="4"/>
+      <site name="tcp" pos="0 0 0.082" size="0.004" rgba="1 0 0 1" group="4"/>
     </body>
   </worldbody>
 
