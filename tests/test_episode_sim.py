@@ -16,8 +16,11 @@ from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode  # noqa: 
 
 SCHEMA = json.loads((Path(__file__).parent.parent / "schemas" / "report.schema.json").read_text())
 
+#: Seed of the easy scene the episode tests run (one ripe, unoccluded truss).
+EASY_SEED = 1
 
-def _run(difficulty: str, seed: int = 0, max_sim: float = 60.0):
+
+def _run(difficulty: str, seed: int, max_sim: float = 60.0, recorder=None):
     world = MujocoWorld(seed, difficulty)
     sent = []
     submit = world.executor.submit
@@ -28,17 +31,25 @@ def _run(difficulty: str, seed: int = 0, max_sim: float = 60.0):
 
     world.executor.submit = spy
     config = EpisodeConfig(seed=seed, difficulty=difficulty, max_sim_time_s=max_sim)
-    res = run_episode(world, config)
+    res = run_episode(world, config, recorder=recorder)
     return world, res, sent
 
 
 @pytest.fixture(scope="module")
-def easy_run():
-    return _run("easy")
+def easy_run(tmp_path_factory):
+    from harvest_bt.recording import Recorder
+
+    rrd = tmp_path_factory.mktemp("rec") / "easy.rrd"
+    recorder = Recorder.create(rrd=rrd)
+    try:
+        out = _run("easy", EASY_SEED, recorder=recorder)
+    finally:
+        recorder.close()
+    return (*out, rrd)
 
 
 def test_real_episode_runs_to_the_end_and_reports(easy_run):
-    world, res, sent = easy_run
+    world, res, sent, _ = easy_run
     data = res.report.to_json()
     jsonschema.Draft202012Validator(SCHEMA).validate(data)
     assert res.finished
@@ -49,18 +60,50 @@ def test_real_episode_runs_to_the_end_and_reports(easy_run):
 
 
 def test_real_report_primitives_are_exactly_what_reached_the_executor(easy_run):
-    world, res, sent = easy_run
+    world, res, sent, _ = easy_run
     assert [p["json"] for p in res.report.to_json()["primitives"]] == sent
     assert len(sent) >= 2
 
 
+def test_real_easy_truss_is_harvested_with_the_colour_perceiver(easy_run):
+    world, res, sent, _ = easy_run
+    row = res.report.trusses[0]
+    assert row.outcome == "harvested", (row.outcome, row.reason)
+    assert world.truss_state(row.id) == "binned"
+    assert (row.model_extra or {})["cut_error_mm"] < 8.0  # within the executor's cut gate
+    actions = [p["action"] for p in sent]
+    assert actions.index("cut_and_grip") < actions.index("place")
+
+
+def test_recording_of_the_episode_has_the_expected_entities(easy_run):
+    from harvest_bt.recording.readback import read_recording
+
+    world, res, sent, rrd = easy_run
+    assert rrd.stat().st_size < 25e6
+    rec = read_recording(rrd)
+    paths = rec.entity_paths
+    for prefix in ("/world/bodies/", "/world/markers/", "/camera", "/tree/", "/metrics/"):
+        assert any(p.startswith(prefix) for p in paths), (prefix, sorted(paths)[:20])
+    assert "/primitives/left" in paths and "/primitives/left/result" in paths
+    assert "/perception/cut_point" in paths
+    logged = [json.loads(r.value) for r in rec.texts("primitives/left")]
+    assert logged == [p for p in sent if p["arm"] == "left"]
+    labels = [
+        lab
+        for p in paths
+        if p.startswith("/world/markers/cut_point_true")
+        for row in rec.component(p, "Points3D:labels")
+        for lab in row.value
+    ]
+    assert labels and all("ground truth (scoring only)" in lab for lab in labels)
+
+
 @pytest.mark.xfail(
-    reason="measured in this session: the executor ends cut_and_grip with 'collision' ~100 mm "
-    "short of the peduncle (even at the oracle's exact cut point) and the colour "
-    "perceiver's fallback cut point is ~99 mm off; issue 6 item 8 not met yet",
+    reason="measured: the right hand does not get a leaf up (grasp ends 'collision' 2-450 mm "
+    "short, or 'missed' after pushing the leaf 68 mm away), see docs/integration_notes.md",
     strict=False,
 )
-@pytest.mark.parametrize("difficulty", ["easy", "moderate", "hard"])
-def test_real_episode_harvests_a_truss(difficulty):
-    world, res, sent = _run(difficulty, max_sim=90.0) if difficulty != "easy" else _run("easy")
+@pytest.mark.parametrize("difficulty", ["moderate", "hard"])
+def test_real_occluded_truss_is_harvested(difficulty):
+    world, res, sent = _run(difficulty, 0, max_sim=90.0)
     assert res.report.trusses[0].outcome == "harvested"
