@@ -68,9 +68,13 @@ class ColorConfig:
         stem: HSV band of the main stem (brown); removed from leaves.
         min_fruit_px: Smallest red component kept in [px].
         min_leaf_px: Smallest leaf component kept in [px].
+        min_truss_px: Smallest truss (all its red pixels) find_trusses reports in [px].
         group_gap_m: Red blobs closer than this (in the image, scaled by depth) join
             one truss in [m].
         group_depth_m: ... and only if their depths differ by less than this in [m].
+        bridge_gap_m: Blobs this close join when the box spanning them is mostly fruit
+            and leaf (fruit seen in pieces through a leaf) in [m].
+        bridge_cover: Share of fruit and leaf pixels that box needs.
         fruit_radius_m: Typical fruit radius, surface-to-centre depth offset in [m].
         region_above_m: (low, high) heights of the cut-point region above the truss
             box's top in [m].
@@ -101,8 +105,11 @@ class ColorConfig:
     stem: HueBand = field(default_factory=lambda: HueBand(10, 30, 60, 35, 255, 125))
     min_fruit_px: int = 30
     min_leaf_px: int = 60
+    min_truss_px: int = 150
     group_gap_m: float = 0.02
     group_depth_m: float = 0.10
+    bridge_gap_m: float = 0.06
+    bridge_cover: float = 0.7
     fruit_radius_m: float = 0.027
     region_above_m: tuple[float, float] = (0.025, 0.065)
     region_side_m: float = 0.04
@@ -262,7 +269,8 @@ class ColorPerceiver:
         valid = depth > 0
         k = 3 if scale == 1 else 1
         red = refine(self.config.red.mask(hsv), k, k + 2) & valid
-        return hsv, valid, red, self._groups(obs, red, depth, scale, origin)
+        cover = red | self.config.leaf.mask(hsv)
+        return hsv, valid, red, self._groups(obs, red, depth, scale, origin, cover)
 
     def _groups(
         self,
@@ -271,7 +279,14 @@ class ColorPerceiver:
         depth: NDArray[np.float32],
         scale: int,
         origin: tuple[int, int],
+        cover: NDArray[np.bool_] | None = None,
     ) -> list[_Group]:
+        """Red blobs grouped into trusses.
+
+        Blobs join when their boxes touch within ``group_gap_m``, or within
+        ``bridge_gap_m`` when the box spanning both is mostly fruit and leaf (fruit
+        seen in pieces between the leaflets of a leaf in front), and their depths agree.
+        """
         c = self.config
         labels, blobs = components(red, max(1, c.min_fruit_px // (scale * scale)))
         z = []
@@ -288,9 +303,16 @@ class ColorPerceiver:
 
         for i in range(len(blobs)):
             for j in range(i + 1, len(blobs)):
-                gap = c.group_gap_m * px_per_m(obs, min(z[i], z[j])) / scale
-                if abs(z[i] - z[j]) < c.group_depth_m and _touch(blobs[i].box, blobs[j].box, gap):
+                if abs(z[i] - z[j]) >= c.group_depth_m:
+                    continue
+                s_px = px_per_m(obs, min(z[i], z[j])) / scale
+                a, b = blobs[i].box, blobs[j].box
+                if _touch(a, b, c.group_gap_m * s_px):
                     parent[find(i)] = find(j)
+                elif cover is not None and _touch(a, b, c.bridge_gap_m * s_px):
+                    u = _union(a, b)
+                    if cover[u[1] : u[3], u[0] : u[2]].mean() >= c.bridge_cover:
+                        parent[find(i)] = find(j)
         members: dict[int, list[int]] = {}
         for i in range(len(blobs)):
             members.setdefault(find(i), []).append(i)
@@ -346,9 +368,15 @@ class ColorPerceiver:
         best = max(crop.groups, key=lambda g: _overlap(g.box, truss.box), default=None)
         if best is not None and _overlap(best.box, truss.box) > 0:
             return best, crop
-        u, v, _ = f.obs.world_to_pixel(np.asarray(truss.position, float))
-        for g in crop.groups:
+        u, v, z = f.obs.world_to_pixel(np.asarray(truss.position, float))
+        reach = 0.05 * px_per_m(f.obs, z if z > 0.05 else 0.6)
+        bu, bv = 0.5 * (truss.box[0] + truss.box[2]), 0.5 * (truss.box[1] + truss.box[3])
+        for g in sorted(
+            crop.groups, key=lambda g: np.hypot(g.centroid[0] - bu, g.centroid[1] - bv)
+        ):
             if g.box[0] <= u < g.box[2] and g.box[1] <= v < g.box[3]:
+                return g, crop
+            if np.hypot(g.centroid[0] - bu, g.centroid[1] - bv) < reach:
                 return g, crop
         raise PerceptionError(
             self.name,
@@ -381,6 +409,7 @@ class ColorPerceiver:
         if f.trusses is not None:
             return f.trusses
         _, _, red, groups = self._detect(obs, obs.rgb[::2, ::2], obs.depth[::2, ::2], 2, (0, 0))
+        groups = [g for g in groups if g.pixels >= self.config.min_truss_px]
         refs = []
         for k, g in enumerate(groups):
             p = obs.pixel_to_world(
@@ -470,6 +499,20 @@ class ColorPerceiver:
             n = int((rlab == b.label).sum())
             if n > best:
                 best = n
+                leaf_box = (b.box[0] + ox, b.box[1] + oy, b.box[2] + ox, b.box[3] + oy)
+                leaf = labels == b.label
+        if leaf is None and blobs and rf.any():
+            # Front leaf pixels in the region but no large leaf through it: the nearest
+            # large front leaf (a leaf split by a fold or a depth edge).
+            cu, cv = 0.5 * (u0 + u1), 0.5 * (v0 + v1)
+
+            def gap(b: Any) -> float:
+                du = max(b.box[0] - cu, 0.0, cu - b.box[2])
+                dv = max(b.box[1] - cv, 0.0, cv - b.box[3])
+                return float(np.hypot(du, dv))
+
+            b = min(blobs, key=gap)
+            if gap(b) < 0.05 * s:
                 leaf_box = (b.box[0] + ox, b.box[1] + oy, b.box[2] + ox, b.box[3] + oy)
                 leaf = labels == b.label
         return _Occ(
