@@ -10,10 +10,8 @@ step (logged at 25 Hz of sim time), one head-camera frame rendered per simulated
 a primitive and its result every 2 s, scalars every 0.1 s.
 
 ``--demo`` instead runs the real episode of ``harvest-bt demo`` (``run_episode`` on a
-``MujocoWorld``: mink IK, colour perceiver, the CoPick tree) with and without a
-recorder, wired from outside through the episode's hooks (``on_tick``, the decision
-log's listeners, the camera's ``observe``, the channel's sent primitives) until the
-episode runner records by itself.
+``MujocoWorld``: mink IK, colour perceiver, the CoPick tree) without and with a
+recorder (``run_episode(..., recorder=...)``, as ``harvest-bt demo --rrd`` does).
 
 Run: ``python benchmarks/bench_recording.py [--sim-s 20] [--repeat 3] [--demo]``.
 Prints wall and CPU times without / with recording, the overhead, and the .rrd size.
@@ -126,41 +124,14 @@ def demo_episode(rrd: Path | None, seed: int = 0) -> tuple[float, float, float]:
     from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode
 
     world = MujocoWorld(seed, "mixed")
-    recorder: BaseRecorder = Recorder.create(rrd=rrd) if rrd is not None else NullRecorder()
-    observe = world.observe
-    logged: dict[int, bool] = {}
-    attached: list[bool] = []
-
-    def observe_and_log():
-        obs = observe()
-        recorder.log_camera(obs)
-        return obs
-
-    def on_tick(runtime) -> None:
-        if not attached:
-            attached.append(True)
-            recorder.log_tree(runtime.tree.root)
-            runtime.decisions.listeners.append(
-                lambda d: recorder.log_perception(d.question, d.answer, truss=d.truss)
-            )
-        recorder.set_time(tick=runtime.clock.tick, sim_time=runtime.clock.now())
-        recorder.log_tree_status(runtime.tree.root)
-        recorder.log_body_poses(world.model, world.data)
-        for i, sent in enumerate(runtime.channel.sent):
-            if i not in logged:
-                logged[i] = False
-                recorder.log_primitive(sent.arm, sent.json)
-            if sent.done and not logged[i]:
-                logged[i] = True
-                recorder.log_result(sent.arm, sent.result)
-
-    if recorder.enabled:
-        world.observe = observe_and_log  # type: ignore[method-assign]
+    config = EpisodeConfig(seed=seed)
     t0, c0 = time.perf_counter(), time.process_time()
-    recorder.log_model(world.model, world.data)
-    result = run_episode(world, EpisodeConfig(seed=seed), recorder=recorder, on_tick=on_tick)
-    recorder.log_scalar("trusses_harvested", result.report.totals.harvested)
-    recorder.close()
+    if rrd is None:
+        run_episode(world, config)
+    else:
+        recorder = Recorder.create(rrd=rrd)
+        run_episode(world, config, recorder=recorder)
+        recorder.close()
     return time.perf_counter() - t0, time.process_time() - c0, float(world.data.time)
 
 

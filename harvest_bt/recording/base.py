@@ -123,6 +123,13 @@ class BaseRecorder(abc.ABC):
         """Log a scalar (or one value per series) under ``metrics/<name>``."""
 
     @abc.abstractmethod
+    def log_report(self, report: Any) -> None:
+        """Log the episode's report (static JSON document ``metrics/report``).
+
+        ``harvest-bt replay RUN.rrd`` reads it back to re-run the episode.
+        """
+
+    @abc.abstractmethod
     def close(self, serve_for_s: float | None = 0.0) -> None:
         """Flush everything; when serving the web viewer, keep serving.
 

@@ -38,6 +38,8 @@ TREE_BLACKBOARD = "tree/blackboard"
 PRIMITIVES = "primitives"
 PERCEPTION = "perception"
 METRICS = "metrics"
+#: The episode's report, one static JSON document (read by ``harvest-bt replay``).
+REPORT = "metrics/report"
 
 ARMS: tuple[str, ...] = ("left", "right")
 

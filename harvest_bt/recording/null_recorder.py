@@ -88,6 +88,9 @@ class NullRecorder(BaseRecorder):
     def log_scalar(self, name: str, value: float | Sequence[float]) -> None:
         """Do nothing."""
 
+    def log_report(self, report: Any) -> None:
+        """Do nothing."""
+
     def flush(self) -> None:
         """Do nothing."""
 

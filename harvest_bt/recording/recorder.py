@@ -517,6 +517,12 @@ class Recorder(BaseRecorder):
         self._buffer.add_scalar(path, *self._times(), arr)
         self._maybe_flush()
 
+    def log_report(self, report: Any) -> None:
+        """Log the report as the static JSON document ``metrics/report``."""
+        self._log(
+            ep.REPORT, rr.TextDocument(json_text(report), media_type="text/plain"), static=True
+        )
+
     # --- end ---------------------------------------------------------------------
     def close(self, serve_for_s: float | None = 0.0) -> None:
         """Flush and finish the outputs; when serving the web viewer, serve first.
