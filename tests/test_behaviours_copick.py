@@ -29,8 +29,7 @@ def test_no_occlusion_cuts_without_touching_leaves():
     assert actions(rt) == [
         ("left", "cut_and_grip"),
         ("left", "place"),
-        ("left", "home"),
-        ("right", "home"),
+        ("left", "home"),  # out of the camera's view; the right arm never left home
     ]
     assert "leaf_grasp_point" not in per.asked
     assert world.trusses[0].state == "binned"

@@ -34,3 +34,33 @@ def home_both(name: str = "Home both", speed: float = 1.0) -> py_trees.behaviour
     )
     par.add_children([Home(arm="left", speed=speed), Home(arm="right", speed=speed)])
     return par
+
+
+class HomeIfAway(Home):
+    """``home`` on one arm unless it is known to be there already.
+
+    An arm is known to be home when the channel has sent it nothing yet (the episode
+    starts from the ``home`` keyframe) or its last primitive was a ``home`` (a
+    retraction is one). Otherwise it sends ``home``.
+    """
+
+    def plan(self) -> list[dict[str, Any]]:
+        """Nothing when the arm is home, else one ``home`` primitive."""
+        sent = [r for r in self.service("channel").sent if r.arm == self.arm]
+        if not sent or sent[-1].json.get("action") == "home":
+            return []
+        return super().plan()
+
+
+def clear_view(name: str = "Clear view", speed: float = 1.0) -> py_trees.behaviour.Behaviour:
+    """Both arms out of the head camera's view (home), skipping an arm already there."""
+    par = py_trees.composites.Parallel(
+        name=name, policy=py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=True)
+    )
+    par.add_children(
+        [
+            HomeIfAway(name=f"{name}[left]", arm="left", speed=speed),
+            HomeIfAway(name=f"{name}[right]", arm="right", speed=speed),
+        ]
+    )
+    return par

@@ -16,7 +16,7 @@ import py_trees
 
 from harvest_bt.behaviours.cut_and_grip import CutAndGrip, CutSource
 from harvest_bt.behaviours.grasp_leaf import GraspLeaf
-from harvest_bt.behaviours.home import home_both
+from harvest_bt.behaviours.home import clear_view
 from harvest_bt.behaviours.leaf_loop import LeafLoop
 from harvest_bt.behaviours.move_base import MoveBase
 from harvest_bt.behaviours.occlusion_check import OcclusionCheck
@@ -132,9 +132,11 @@ def harvest_row(
         name: Name of the root.
     """
     truss = py_trees.composites.Sequence(name="Next truss", memory=True)
-    truss.add_children([SelectTarget(arms=arms), pick_and_record(per_truss)])
+    # Arms home first, so the camera looks for the next target with them out of its
+    # view (the colour perceiver takes an arm in front of a truss for a leaf).
+    truss.add_children([clear_view(), SelectTarget(arms=arms), pick_and_record(per_truss)])
     move = py_trees.composites.Sequence(name="Next position", memory=True)
-    move.add_children([home_both(), MoveBase()])
+    move.add_children([clear_view(name="Home both"), MoveBase()])
     work = py_trees.composites.Selector(name="Work", memory=True)
     work.add_children([truss, move])
     root = py_trees.composites.Selector(name=name, memory=False)
