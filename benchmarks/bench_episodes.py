@@ -3,7 +3,9 @@
     python benchmarks/bench_episodes.py --seeds 5 --perceiver color --out bench.json
 
 Each seed runs one episode of one truss per difficulty on the generated scene (noise
-on) with the CoPickVLM tree, and the numbers are computed from the reports.
+on) with the CoPickVLM tree, and the numbers are computed from the reports: success
+per class (harvested = detached, held, placed in the bin per the simulator), median
+cycle time of the harvested trusses and of all, and simulated / wall time.
 """
 
 from __future__ import annotations
@@ -55,15 +57,26 @@ def main() -> int:
         rs = [r for r in rows if r["difficulty"] == difficulty]
         ok = [r for r in rs if r["outcome"] == "harvested"]
         cycles = [r["cycle_time_s"] for r in ok]
+        every = [r["cycle_time_s"] for r in rs if r["cycle_time_s"] is not None]
         summary[difficulty] = {
             "episodes": len(rs),
+            "harvested": len(ok),
             "success": len(ok) / len(rs) if rs else 0.0,
             "median_cycle_s_harvested": statistics.median(cycles) if cycles else None,
+            "median_cycle_s_all": statistics.median(every) if every else None,
             "real_time_factor": sum(r["sim_s"] for r in rs)
             / max(sum(r["wall_s"] for r in rs), 1e-9),
             "reasons": {k: sum(r["reason"] == k for r in rs) for k in {r["reason"] for r in rs}},
         }
     print(json.dumps(summary, indent=2))
+    print("| class | episodes | harvested | success | cycle s (harvested) | x real time |")
+    print("|---|---|---|---|---|---|")
+    for difficulty, row in summary.items():
+        cyc = row["median_cycle_s_harvested"]
+        print(
+            f"| {difficulty} | {row['episodes']} | {row['harvested']} | {row['success']:.0%} | "
+            f"{'-' if cyc is None else f'{cyc:.1f}'} | {row['real_time_factor']:.1f} |"
+        )
     if args.out:
         with open(args.out, "w") as f:
             json.dump({"rows": rows, "summary": summary}, f, indent=2)
