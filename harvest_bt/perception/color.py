@@ -93,6 +93,10 @@ class ColorConfig:
         max_peduncle_tilt: A fitted strand steeper than this below horizontal is taken
             for the rachis (the peduncle hidden) in [rad].
         nominal_peduncle_tilt: Peduncle tilt below horizontal assumed then in [rad].
+        kink_range_m: Distances from the stem's axis searched for the peduncle's end
+            (its bend into the rachis) in [m].
+        kink_reach_m: Strand points farther than this from the stem are not fitted [m].
+        kink_min_bend: Least rachis-minus-peduncle tilt accepted as a bend in [rad].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
         depth_window_px: Half size of the depth median window in [px].
@@ -125,6 +129,9 @@ class ColorConfig:
     stem_radius_m: float = 0.011
     max_peduncle_tilt: float = 0.45
     nominal_peduncle_tilt: float = 0.22
+    kink_range_m: tuple[float, float] = (0.05, 0.10)
+    kink_reach_m: float = 0.16
+    kink_min_bend: float = 0.12
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
@@ -643,6 +650,56 @@ class ColorPerceiver:
             return None
         return obs.pixel_to_world(st[0], st[1], st[2] + self.config.stem_radius_m)[:2]
 
+    def _kink(
+        self, pts: NDArray[np.float64], stem: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], dict[str, Any]] | None:
+        """Peduncle from the strand's bend where it turns into the steeper rachis.
+
+        In the vertical plane through the stem's axis and the strand, height against
+        the distance from the stem is fitted by two joined lines (a hinge); the flat
+        first part is the peduncle, the bend its end. None when no clear bend is seen
+        (too few points on either side, or slopes that are not peduncle-then-rachis).
+        """
+        c = self.config
+        rel = pts[:, :2] - stem
+        hd = np.linalg.norm(rel, axis=1)
+        keep = (hd > c.stem_radius_m) & (hd < c.kink_reach_m)
+        if keep.sum() < 4 * c.min_peduncle_px:
+            return None
+        horiz = np.median(rel[keep] / hd[keep, None], axis=0)
+        horiz /= np.linalg.norm(horiz)
+        sd = rel[keep] @ horiz
+        zz = pts[keep, 2]
+        best = None
+        for b in np.arange(c.kink_range_m[0], c.kink_range_m[1] + 1e-9, 0.002):
+            n_in = int((sd < b).sum())
+            if n_in < c.min_peduncle_px or len(sd) - n_in < c.min_peduncle_px:
+                continue
+            x = np.column_stack([np.ones_like(sd), np.minimum(sd, b), np.maximum(sd - b, 0.0)])
+            coef = np.linalg.lstsq(x, zz, rcond=None)[0]
+            sse = float(np.sum((x @ coef - zz) ** 2))
+            if best is None or sse < best[0]:
+                best = (sse, float(b), coef, n_in)
+        if best is None:
+            return None
+        sse, b, (z0, s1, s2), n_in = best
+        tilt, beta = float(np.arctan(-s1)), float(np.arctan(-s2))
+        if not (-0.1 <= tilt <= c.max_peduncle_tilt and beta - tilt >= c.kink_min_bend):
+            return None
+        h = np.array([horiz[0], horiz[1], 0.0])
+        base = np.array([stem[0], stem[1], 0.0])
+        a = base + h * c.stem_radius_m + np.array([0, 0, z0 + s1 * c.stem_radius_m])
+        r = base + h * b + np.array([0, 0, z0 + s1 * b])
+        d = (r - a) / np.linalg.norm(r - a)
+        info = {
+            "kink_m": b,
+            "peduncle_tilt_rad": tilt,
+            "rachis_tilt_rad": beta,
+            "peduncle_points": n_in,
+            "fit_rms_m": float(np.sqrt(sse / len(sd))),
+        }
+        return a + (r - a) * c.cut_fraction, d, info
+
     def _peduncle_prior(
         self,
         on_stem: NDArray[np.float64],
@@ -694,13 +751,20 @@ class ColorPerceiver:
             order = np.argsort(vv)
             top = pts[order[: max(3, len(pts) // 20)]].mean(0)
             near = np.linalg.norm(pts - top, axis=1) < c.peduncle_fit_m
-            if near.sum() >= c.min_peduncle_px:
+            stem = self._stem_axis(obs, roi, g)
+            kink = None if stem is None else self._kink(pts, stem)
+            if kink is not None:
+                p, d, info = kink
+                axis = tuple(float(x) for x in d)
+                source = "peduncle_kink"
+                ev.update(info)
+                ev["stem_axis_xy"] = [float(x) for x in stem]
+            elif near.sum() >= c.min_peduncle_px:
                 q = pts[near]
                 ctr = q.mean(0)
                 _, sv, vt = np.linalg.svd(q - ctr, full_matrices=False)
                 d = vt[0] if vt[0][2] <= 0 else -vt[0]  # stem to truss: downwards
                 anchor = ctr + d * (float(((q - ctr) @ d).min()) - c.peduncle_radius_m)
-                stem = self._stem_axis(obs, roi, g)
                 dxy = d[:2]
                 n2 = float(dxy @ dxy)
                 slope = float(-d[2] / np.sqrt(max(n2, 1e-9)))
