@@ -16,6 +16,8 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import threading
+import time
 from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, Protocol
@@ -42,10 +44,29 @@ def worker_env() -> dict[str, str]:
     return {k: os.environ.get(k, v) for k, v in WORKER_ENV.items()}
 
 
+def _exit_with_parent(poll_s: float = 0.5) -> None:
+    """Make this worker exit when the process that started it dies (e.g. ``kill -9``).
+
+    A pool worker whose parent is gone would otherwise wait on its queue for ever; a
+    daemon thread polls the parent's pid every ``poll_s`` [s]. (Not ``PR_SET_PDEATHSIG``:
+    it fires when the spawning *thread* ends, which is not the parent's death.)
+    """
+    parent = os.getppid()
+
+    def watch() -> None:
+        while True:
+            time.sleep(poll_s)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
 def _init_worker() -> None:
-    """Pool initialiser: environment (again, in case of a fork) and one OpenCV thread."""
+    """Pool initialiser: environment, exit with the parent, one OpenCV thread."""
     for k, v in worker_env().items():
         os.environ.setdefault(k, v)
+    _exit_with_parent()
     with contextlib.suppress(ImportError):
         import cv2
 
