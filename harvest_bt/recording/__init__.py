@@ -20,7 +20,12 @@ Open one recorder per run and hand it to every part (tree nodes get it in ``setu
     rec.log_marker("cut_point/true", xyz, label="ground truth (scoring only)")
     rec.log_marker("ik/right/target", xyz); rec.log_marker("ik/right/reached", xyz)
     rec.log_scalar("trusses_harvested", n); rec.log_scalar("real_time_factor", rtf)
+    rec.log_report(report)  # at the end: `harvest-bt replay run.rrd` reads it back
     rec.close()        # with serve_web: keeps serving until Ctrl-C (close(serve_for_s=0) not)
+
+Per-step rows (body poses, node statuses, scalars) are buffered and sent as columns
+at least once a second of wall time (``rec.flush()`` sends them now), which keeps the
+cost per control step to a few microseconds and the files small.
 
 Trees ticked without a ``BehaviourTree`` can call ``rec.log_tree_status(root, tick)``
 after each tick instead of the handler. ``with Recorder.create(...) as rec:`` closes it.
@@ -43,7 +48,10 @@ Entity layout (timelines ``tick`` = tree tick, ``sim_time`` = simulated seconds)
 - ``metrics/<name>`` scalars (``joint_positions``, ``tool_error_mm/<arm>``,
   ``perception_latency_ms/<question>``, and whatever callers add).
 
-Read a recording back with :mod:`harvest_bt.recording.readback`.
+- ``metrics/report`` the episode's report (static JSON document), if logged.
+
+Read a recording back with :mod:`harvest_bt.recording.readback`; re-run one with
+:mod:`harvest_bt.recording.replay` (``harvest-bt replay``).
 """
 
 from __future__ import annotations
