@@ -1,6 +1,6 @@
 """Generate a scene and write the head camera's view to a PNG.
 
-    python examples/show_scene.py --difficulty hard --seed 3 --out scene.png
+python examples/show_scene.py --difficulty hard --seed 3 --out scene.png
 """
 
 from __future__ import annotations
