@@ -75,6 +75,7 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
             "lat": {},
             "cut_sources": {},
             "ratios": [],
+            "cpu": {},
         }
         for seed in range(first_seed, first_seed + seeds):
             scene = generate(seed, diff)
@@ -88,10 +89,11 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
             true_pose = cam.renderer.cam_to_world(data)
             seg, _ = cam.renderer.segmentation(data)
 
-            def timed(q, fn, *a, lat=r["lat"]):
-                t0 = time.perf_counter()
+            def timed(q, fn, *a, lat=r["lat"], cpu=r["cpu"]):
+                t0, c0 = time.perf_counter(), time.thread_time()
                 out = fn(*a)
                 lat.setdefault(q, []).append((time.perf_counter() - t0) * 1e3)
+                cpu.setdefault(q, []).append((time.thread_time() - c0) * 1e3)
                 return out
 
             found = timed("find_trusses", perceiver.find_trusses, obs)
@@ -194,6 +196,11 @@ def summarise(rows: dict) -> dict:
     e2d = [e for r in rows.values() for e in r["e2d"]]
     e3d = [e for r in rows.values() for e in r["e3d"]]
     lat = [x for r in rows.values() for v in r["lat"].values() for x in v]
+    cpu = [x for r in rows.values() for v in r["cpu"].values() for x in v]
+    per_q: dict[str, list[float]] = {}
+    for r in rows.values():
+        for q, v in r["lat"].items():
+            per_q.setdefault(q, []).extend(v)
     ln = sum(r["leaf_n"] for r in rows.values())
     out["all"] = {
         "occlusion_precision": tp / (tp + fp) if tp + fp else None,
@@ -204,6 +211,9 @@ def summarise(rows: dict) -> dict:
         "leaf_on_share": sum(r["leaf_on"] for r in rows.values()) / ln if ln else None,
         "latency_median_ms": float(np.median(lat)) if lat else None,
         "latency_p95_ms": float(np.percentile(lat, 95)) if lat else None,
+        "cpu_median_ms": float(np.median(cpu)) if cpu else None,
+        "cpu_p95_ms": float(np.percentile(cpu, 95)) if cpu else None,
+        "latency_by_question_median_ms": {q: float(np.median(v)) for q, v in per_q.items()},
     }
     return out
 
@@ -236,6 +246,9 @@ def table(s: dict) -> str:
         f"3D mean {_f(a['cut_mean_mm'], '{:.2f}')} mm; leaf points on occluder "
         f"{_f(a['leaf_on_share'])}; latency per answer median "
         f"{_f(a['latency_median_ms'], '{:.2f}')} ms, p95 {_f(a['latency_p95_ms'], '{:.2f}')} ms"
+        f" (thread CPU time median {_f(a['cpu_median_ms'], '{:.2f}')} ms, p95 "
+        f"{_f(a['cpu_p95_ms'], '{:.2f}')} ms); per question median "
+        + ", ".join(f"{q} {v:.2f}" for q, v in a["latency_by_question_median_ms"].items())
     )
     return "\n".join(lines)
 

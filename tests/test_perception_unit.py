@@ -228,3 +228,26 @@ def test_bad_images_raise():
     bad = Observation(obs.rgb[..., 0], obs.depth, K, np.eye(4))
     with pytest.raises(PerceptionError, match="uint8 HxWx3"):
         ColorPerceiver().find_trusses(bad)
+
+
+def test_kink_fit_finds_peduncle_end():
+    rng = np.random.default_rng(0)
+    stem = np.array([0.55, 0.0])
+    horiz = np.array([-np.cos(0.4), np.sin(0.4), 0.0])
+    tilt, beta, length = 0.2, 0.75, 0.066
+    a = np.array([*stem, 1.2]) + horiz * 0.011
+    ped = horiz * np.cos(tilt) - np.array([0, 0, np.sin(tilt)])
+    rach = horiz * np.cos(beta) - np.array([0, 0, np.sin(beta)])
+    r = a + ped * length
+    s1 = rng.uniform(0, length, 300)
+    s2 = rng.uniform(0, 0.08, 300)
+    pts = np.concatenate([a + s1[:, None] * ped, r + s2[:, None] * rach])
+    pts += rng.normal(0, 0.0015, pts.shape)
+    cut, d, info = ColorPerceiver()._kink(pts, stem)
+    truth = a + ped * length * 0.55
+    assert np.linalg.norm(cut - truth) < 0.002
+    assert info["peduncle_tilt_rad"] == pytest.approx(tilt, abs=0.05)
+    assert float(d @ ped) > 0.99
+    # A straight strand (no bend) gives no answer.
+    straight = a + np.concatenate([s1, s2 + length])[:, None] * ped
+    assert ColorPerceiver()._kink(straight, stem) is None

@@ -175,6 +175,7 @@ class _Crop:
     red: NDArray[np.bool_]
     groups: list[_Group]
     depth: NDArray[np.float32]
+    leafish: NDArray[np.bool_]
     roi: _Roi | None = None
 
 
@@ -266,8 +267,10 @@ class ColorPerceiver:
         depth: NDArray[np.float32],
         scale: int,
         origin: tuple[int, int],
-    ) -> tuple[NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_], list[_Group]]:
-        """HSV, valid depth, red mask and red groups of an image patch.
+    ) -> tuple[
+        NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_], list[_Group]
+    ]:
+        """HSV, valid depth, red mask, leaf-band mask and red groups of an image patch.
 
         ``scale`` is the patch's subsampling step and ``origin`` its top-left corner in
         full-resolution pixels; groups come back in full-resolution pixels.
@@ -276,8 +279,9 @@ class ColorPerceiver:
         valid = depth > 0
         k = 3 if scale == 1 else 1
         red = refine(self.config.red.mask(hsv), k, k + 2) & valid
-        cover = red | self.config.leaf.mask(hsv)
-        return hsv, valid, red, self._groups(obs, red, depth, scale, origin, cover)
+        leafish = self.config.leaf.mask(hsv)
+        groups = self._groups(obs, red, depth, scale, origin, red | leafish)
+        return hsv, valid, red, leafish, groups
 
     def _groups(
         self,
@@ -354,10 +358,10 @@ class ColorPerceiver:
         b = truss.box
         box = _clip(
             (
-                int(b[0] - 0.15 * s),
-                int(b[1] - 0.18 * s),
-                int(b[2] + 0.15 * s),
-                int(b[3] + 0.03 * s),
+                int(b[0] - 0.10 * s),
+                int(b[1] - 0.14 * s),
+                int(b[2] + 0.10 * s),
+                int(min(b[3], b[1] + 0.12 * s) + 0.03 * s),
             ),
             k.width,
             k.height,
@@ -365,8 +369,8 @@ class ColorPerceiver:
         if box in f.crops:
             return f.crops[box]
         sl = (slice(box[1], box[3]), slice(box[0], box[2]))
-        hsv, valid, red, groups = self._detect(obs, obs.rgb[sl], obs.depth[sl], 1, box[:2])
-        crop = _Crop(box, hsv, valid, red, groups, obs.depth[sl])
+        hsv, valid, red, leafish, groups = self._detect(obs, obs.rgb[sl], obs.depth[sl], 1, box[:2])
+        crop = _Crop(box, hsv, valid, red, groups, obs.depth[sl], leafish)
         f.crops[box] = crop
         return crop
 
@@ -399,7 +403,7 @@ class ColorPerceiver:
         hsv = crop.hsv
         ped = c.peduncle.mask(hsv) & ~crop.red
         stem = c.stem.mask(hsv) & ~crop.red
-        leaf = refine(c.leaf.mask(hsv) & ~ped & ~stem, 3, 5)
+        leaf = refine(crop.leafish & ~ped & ~stem, 3, 5)
         crop.roi = _Roi(crop.box, leaf, ped & ~leaf, stem, crop.depth, crop.valid)
         return crop.roi
 
@@ -415,7 +419,7 @@ class ColorPerceiver:
         f = self._frame(obs)
         if f.trusses is not None:
             return f.trusses
-        _, _, red, groups = self._detect(obs, obs.rgb[::2, ::2], obs.depth[::2, ::2], 2, (0, 0))
+        _, _, red, _, groups = self._detect(obs, obs.rgb[::2, ::2], obs.depth[::2, ::2], 2, (0, 0))
         groups = [g for g in groups if g.pixels >= self.config.min_truss_px]
         refs = []
         for k, g in enumerate(groups):
@@ -670,18 +674,23 @@ class ColorPerceiver:
         horiz /= np.linalg.norm(horiz)
         sd = rel[keep] @ horiz
         zz = pts[keep, 2]
-        best = None
-        for b in np.arange(c.kink_range_m[0], c.kink_range_m[1] + 1e-9, 0.002):
-            n_in = int((sd < b).sum())
-            if n_in < c.min_peduncle_px or len(sd) - n_in < c.min_peduncle_px:
-                continue
-            x = np.column_stack([np.ones_like(sd), np.minimum(sd, b), np.maximum(sd - b, 0.0)])
-            coef = np.linalg.lstsq(x, zz, rcond=None)[0]
-            sse = float(np.sum((x @ coef - zz) ** 2))
-            if best is None or sse < best[0]:
-                best = (sse, float(b), coef, n_in)
-        if best is None:
+        # Every candidate bend at once: a batch of 3x3 normal equations.
+        bs = np.arange(c.kink_range_m[0], c.kink_range_m[1] + 1e-9, 0.002)
+        m1 = np.minimum(sd[None, :], bs[:, None])
+        m2 = np.maximum(sd[None, :] - bs[:, None], 0.0)
+        n_in = (sd[None, :] < bs[:, None]).sum(1)
+        ok = (n_in >= c.min_peduncle_px) & (len(sd) - n_in >= c.min_peduncle_px)
+        if not ok.any():
             return None
+        one = np.ones_like(m1)
+        cols = np.stack([one, m1, m2], axis=1)  # (m, 3, n)
+        xtx = cols @ cols.transpose(0, 2, 1) + np.eye(3) * 1e-12
+        xty = cols @ zz
+        coef = np.linalg.solve(xtx, xty[..., None])[..., 0]
+        sse = float(zz @ zz) - np.einsum("ij,ij->i", coef, xty)
+        sse[~ok] = np.inf
+        i = int(np.argmin(sse))
+        best = (max(float(sse[i]), 0.0), float(bs[i]), coef[i], int(n_in[i]))
         sse, b, (z0, s1, s2), n_in = best
         tilt, beta = float(np.arctan(-s1)), float(np.arctan(-s2))
         if not (-0.1 <= tilt <= c.max_peduncle_tilt and beta - tilt >= c.kink_min_bend):
