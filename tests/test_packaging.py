@@ -34,8 +34,25 @@ def test_listed_packages_exist():
     config = _config()
     package_dir = config["tool"]["setuptools"].get("package-dir", {})
     for name in config["tool"]["setuptools"]["packages"]:
-        folder = Path(package_dir[name]) if name in package_dir else Path(*name.split("."))
-        assert (REPO / folder / "__init__.py").is_file(), f"{name}: {folder}/__init__.py missing"
+        parent = next((p for p in package_dir if name == p or name.startswith(p + ".")), None)
+        if parent is None:
+            folder = Path(*name.split("."))
+            assert (REPO / folder / "__init__.py").is_file(), f"{name}: {folder}/__init__.py missing"
+        else:
+            # Data folders inside a mapped data package (scenes/robot, ...) need no __init__.py.
+            rest = name[len(parent) :].lstrip(".").split(".") if name != parent else []
+            folder = Path(package_dir[parent], *[r for r in rest if r])
+            assert (REPO / folder).is_dir(), f"{name}: folder {folder} missing"
+
+
+def test_every_data_folder_is_listed():
+    """Sub-folders of the data packages (scenes/robot, ...) ship only when listed."""
+    config = _config()
+    listed = set(config["tool"]["setuptools"]["packages"])
+    for name, folder in config["tool"]["setuptools"].get("package-dir", {}).items():
+        for sub in (REPO / folder).iterdir():
+            if sub.is_dir() and not sub.name.startswith((".", "_")):
+                assert f"{name}.{sub.name}" in listed, f"{folder}/{sub.name} is not shipped"
 
 
 def test_typed_markers_ship():
