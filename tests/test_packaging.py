@@ -37,7 +37,8 @@ def test_listed_packages_exist():
         parent = next((p for p in package_dir if name == p or name.startswith(p + ".")), None)
         if parent is None:
             folder = Path(*name.split("."))
-            assert (REPO / folder / "__init__.py").is_file(), f"{name}: {folder}/__init__.py missing"
+            init = REPO / folder / "__init__.py"
+            assert init.is_file(), f"{name}: {folder}/__init__.py missing"
         else:
             # Data folders inside a mapped data package (scenes/robot, ...) need no __init__.py.
             rest = name[len(parent) :].lstrip(".").split(".") if name != parent else []
