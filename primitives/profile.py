@@ -53,6 +53,11 @@ class ArmProfile:
                 f"(0, max_tool_speed_m_s = {self.max_tool_speed_m_s}]"
             )
 
+    @property
+    def centre_y(self) -> float:
+        """Centre of the workspace box along y with the base at rail 0 [m]."""
+        return 0.5 * (self.workspace_min[1] + self.workspace_max[1])
+
     def workspace_at(self, base_offset: float) -> tuple[Vec3Tuple, Vec3Tuple]:
         """The workspace box in the world frame with the base at rail ``base_offset`` [m]."""
         lo, hi = self.workspace_min, self.workspace_max
@@ -67,11 +72,14 @@ class RobotProfile:
         arms: ``{"left": ArmProfile, "right": ArmProfile}``.
         places: World position [m] of each named place (``place`` primitives).
         name: Name of the profile (``default``).
+        rail_range: Range of the base's rail position along world y [m] (the rail
+            joint's range; ``move_base`` primitives must stay inside it).
     """
 
     arms: Mapping[str, ArmProfile]
     places: Mapping[str, Vec3Tuple] = field(default_factory=lambda: MappingProxyType({}))
     name: str = "custom"
+    rail_range: tuple[float, float] = (-2.0, 2.0)
 
     def __post_init__(self) -> None:
         if set(self.arms) != {"left", "right"}:

@@ -17,7 +17,14 @@ from pydantic import BaseModel, ValidationError
 from primitives.exceptions import InvalidCommandFileError, InvalidPrimitiveError
 from primitives.issues import Issue
 from primitives.loader import read_json
-from primitives.models import ACTIONS, PRIMITIVE_MODELS, CommandFile, Place, Primitive
+from primitives.models import (
+    ACTIONS,
+    PRIMITIVE_MODELS,
+    CommandFile,
+    MoveBase,
+    Place,
+    Primitive,
+)
 from primitives.models.command_file import PRIMITIVE_LIST_ADAPTER
 from primitives.models.union import PRIMITIVE_ADAPTER
 from primitives.profile import RobotProfile
@@ -285,6 +292,21 @@ def _outside(point: Sequence[float], lo: Sequence[float], hi: Sequence[float]) -
     return out
 
 
+def rail_position_of(p: MoveBase, profile: RobotProfile, base_offset: float = 0.0) -> float:
+    """The rail position [m] a ``move_base`` primitive sends the base to.
+
+    With ``rail``, that position; with ``target``, the position that puts the target
+    at the centre (in y) of the arm's workspace (``base``-frame targets are relative
+    to the base at ``base_offset``).
+    """
+    if p.rail is not None:
+        return float(p.rail)
+    if p.target is None:
+        raise ValueError("a move_base primitive needs 'target' or 'rail'")
+    y = p.target[1] + (base_offset if p.frame == "base" else 0.0)
+    return float(y - profile.arm(p.arm).centre_y)
+
+
 def check_semantics(
     primitives: Sequence[Primitive] | CommandFile,
     profile: RobotProfile,
@@ -364,6 +386,9 @@ class _SemanticChecker:
     def check(self, p: Primitive, base: str) -> None:
         """Check one primitive whose JSON path is ``base``."""
         arm = self.profile.arm(p.arm)
+        if p.action == "move_base":
+            self._check_move_base(p, base)
+            return
         to_world = self.base_offset - self._shift(p.frame)
         target = getattr(p, "target", None)
         if target is not None:
@@ -399,6 +424,23 @@ class _SemanticChecker:
                     f"above the {p.arm} arm's cap of {arm.max_tool_speed_m_s} m/s",
                 )
             )
+
+    def _check_move_base(self, p: MoveBase, base: str) -> None:
+        """The rail position must lie in the rail's range; later checks use it."""
+        rail = rail_position_of(p, self.profile, self.base_offset)
+        lo, hi = self.profile.rail_range
+        if not lo <= rail <= hi:
+            field = "rail" if p.rail is not None else "target"
+            self.issues.append(
+                Issue(
+                    _join(base, field),
+                    f"the base would go to rail {rail:.3f} m, outside the rail's range "
+                    f"{lo:.2f}..{hi:.2f} m",
+                )
+            )
+            return
+        self.base_offset = rail
+        self.last = {"left": None, "right": None}
 
     def _check_place(self, p: Place, base: str) -> None:
         path = _join(base, "place")

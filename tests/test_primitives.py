@@ -54,6 +54,7 @@ FULL = {
     },
     "place": {"arm": "left", "action": "place", "place": "bin", "id": "deliver"},
     "home": {"arm": "left", "action": "home", "timeout_s": 300},
+    "move_base": {"arm": "left", "action": "move_base", "rail": 0.4, "speed": 0.8},
 }
 
 
@@ -90,7 +91,7 @@ def test_round_trip_model_json_model(action):
 @pytest.mark.parametrize("action", ACTIONS)
 def test_minimal_primitive_round_trips(action):
     minimal = {k: v for k, v in FULL[action].items() if k in ("arm", "action")}
-    if action in ("move", "grasp", "cut_and_grip"):
+    if action in ("move", "grasp", "cut_and_grip", "move_base"):
         minimal["target"] = [0.5, 0.0, 1.0]
     if action == "grasp":
         minimal["grip_width"] = 0.0

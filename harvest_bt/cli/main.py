@@ -18,6 +18,7 @@ from primitives._version import __version__
 #: Sub-command modules, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = (
     "validate",
+    "execute",
     "schema",
     "demo",
     "tree",

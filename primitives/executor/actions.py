@@ -20,9 +20,11 @@ from primitives.executor.arm import (
     GRIP_ACTUATOR,
     ArmContext,
     quat_from_approach,
+    quat_from_matrix,
 )
 from primitives.executor.geometry import point_body_distance, point_geom_distance
 from primitives.executor.result import Reason
+from primitives.executor.trajectory import min_jerk
 
 Outcome = tuple[Reason, str]
 Action = Generator[None, None, Outcome]
@@ -39,6 +41,9 @@ CUT_TOLERANCE_M: float = 0.008
 #: ... and the peduncle crosses the blade plane (tool x-z) steeply: the cosine between
 #: the peduncle axis and the tool's y axis (the plane's normal) is at least this.
 CUT_ACROSS_COS: float = 0.7
+#: Least norm of the approach's part perpendicular to a given cut axis before another
+#: approach is tried [1].
+MIN_ACROSS_APPROACH: float = 0.3
 #: A leaf geom this close [m] to the blades' closing path blocks the cut.
 LEAF_BLOCK_M: float = 0.003
 #: The claws catch the cut truss if its part of the peduncle (cut point to end) passes
@@ -51,6 +56,13 @@ CLAW_HALF_WIDTH_M: float = 0.012
 CLAW_DEPTH_M: tuple[float, float] = (-0.027, 0.008)
 #: Claw opening when they close on a peduncle, unless the primitive gives one [m].
 CLAW_CLOSED_M: float = 0.006
+#: The base's rail actuator, nominal speed [m/s] (half its joint speed limit), the
+#: tolerance of a base move [m], its shortest duration and its settling time [s].
+BASE_ACTUATOR: str = "base/rail"
+BASE_NOMINAL_SPEED_M_S: float = 0.25
+BASE_TOLERANCE_M: float = 0.002
+MIN_BASE_MOVE_S: float = 0.3
+BASE_SETTLE_S: float = 2.0
 #: Height of the tool above a place's position when it lets go [m].
 PLACE_HEIGHT_M: float = 0.15
 #: Time a released body is given to land [s].
@@ -74,6 +86,9 @@ def _target_quat(ctx: ArmContext, p: Any) -> tuple[np.ndarray, np.ndarray | None
     """Orientation of a reach and its approach direction (None: no pre-grasp pose)."""
     orientation = getattr(p, "orientation", None)
     approach = getattr(p, "approach", None)
+    cut_axis = getattr(p, "cut_axis", None)
+    if cut_axis is not None:
+        return _across_peduncle(np.asarray(cut_axis, float), approach)
     if orientation is not None:
         return np.asarray(orientation, dtype=float), None
     if approach is not None:
@@ -83,6 +98,27 @@ def _target_quat(ctx: ArmContext, p: Any) -> tuple[np.ndarray, np.ndarray | None
         a = np.asarray(DEFAULT_APPROACH)
         return quat_from_approach(a, ctx.arm), a
     return ctx.command_pose()[1], None
+
+
+def _across_peduncle(axis: np.ndarray, approach: Any | None) -> tuple[np.ndarray, np.ndarray]:
+    """Cutter orientation with the blades across ``axis`` and the claws on its far side.
+
+    Tool y is ``-axis`` (the claws sit at -y of the blades, so they end up on the
+    truss's side); tool z (the approach) is the given approach, or +x, made
+    perpendicular to the axis (or straight down when that leaves too little).
+    """
+    a = axis / np.linalg.norm(axis)
+    for candidate in (approach, DEFAULT_APPROACH, (0.0, 0.0, -1.0)):
+        if candidate is None:
+            continue
+        z = np.asarray(candidate, float)
+        z = z - (z @ a) * a
+        if np.linalg.norm(z) > MIN_ACROSS_APPROACH:
+            break
+    z = z / np.linalg.norm(z)
+    y = -a
+    x = np.cross(y, z)
+    return quat_from_matrix(np.column_stack([x, y, z])), z
 
 
 def _close_tool(ctx: ArmContext, actuator: str, width: float) -> Generator[None, None, bool]:
@@ -150,7 +186,7 @@ def run_grasp(ctx: ArmContext, p: Any) -> Action:
         return Reason.MISSED, (
             f"fingers stopped at {width * 1000:.1f} mm, asked {p.grip_width * 1000:.1f} mm"
         )
-    ex.holds.attach(ctx.arm, best)
+    ex.holds.attach(ctx.arm, best, tcp)
     ex.contacts.set_ignored(ctx.arm, [best])
     return Reason.OK, ""
 
@@ -337,7 +373,49 @@ def run_place(ctx: ArmContext, p: Any) -> Action:
     return Reason.OK, ""
 
 
+def run_move_base(ctx: ArmContext, p: Any) -> Action:
+    """Slide the base to the rail position of ``p`` on a minimum-jerk profile.
+
+    The base's position actuator ``base/rail`` follows the profile; both arms hold
+    their commanded joint posture (they ride along). Before it moves, the swept path
+    is checked (:meth:`Executor.base_path_blocked`): if the arms, held as they are,
+    would come closer than their minimum distance to a rigid part (the bin), nothing
+    moves and the result is ``collision``. Succeeds once the base is within
+    :data:`BASE_TOLERANCE_M` of the goal and nearly still.
+    """
+    from primitives.validation import rail_position_of
+
+    ex = ctx.ex
+    start = ex.rail_position()
+    goal = rail_position_of(p, ex.profile, start)
+    ex.base_goal = goal
+    blocked = ex.base_path_blocked(start, goal)
+    if blocked:
+        return Reason.COLLISION, blocked
+    speed = BASE_NOMINAL_SPEED_M_S * p.speed
+    duration = max(MIN_BASE_MOVE_S, 1.875 * abs(goal - start) / speed)
+    t0 = ctx.now
+    while ctx.now < t0 + duration:
+        tau = min((ctx.now + ex.control_dt - t0) / duration, 1.0)
+        ex.set_tool(BASE_ACTUATOR, start + min_jerk(tau) * (goal - start))
+        yield
+    ex.set_tool(BASE_ACTUATOR, goal)
+    settled = yield from ctx.wait(
+        BASE_SETTLE_S,
+        until=lambda: (
+            abs(ex.rail_position() - goal) < BASE_TOLERANCE_M and abs(ex.rail_velocity()) < 0.01
+        ),
+    )
+    if not settled:
+        return Reason.TIMEOUT, (
+            f"the base stopped {abs(ex.rail_position() - goal) * 1000:.1f} mm from rail "
+            f"{goal:.3f} m (tolerance {BASE_TOLERANCE_M * 1000:.0f} mm)"
+        )
+    return Reason.OK, ""
+
+
 RUNNERS = {
+    "move_base": run_move_base,
     "move": run_move,
     "home": run_home,
     "grasp": run_grasp,

@@ -180,6 +180,15 @@ class Executor:
         self._stopping: dict[str, tuple[np.ndarray, float, float] | None] = dict.fromkeys(ARMS)
         self._pending: dict[str, _Running | None] = dict.fromkeys(ARMS)
         self._results: dict[int, Result] = {}
+        self._base_move: Handle | None = None
+        # Pairs a base move can close: the arms against rigid parts (not each other).
+        self._static_pairs = [
+            (a, b, self.ik.min_distances[k])
+            for k in ("arm_rigid", "tool_rigid")
+            for a, b in self.ik.pair_groups[k]
+        ]
+        self.base_goal = 0.0  # rail goal of the last move_base [m]
+        self._rail_v = model.jnt_dofadr[model.joint("base/rail").id]
         self._next_id = 0
         self.ik_time_s = 0.0
         self.ik_calls = 0
@@ -192,8 +201,21 @@ class Executor:
         return float(self.data.time)
 
     def busy(self, arm: str) -> bool:
-        """Whether ``arm`` is running (or stopping after) a primitive."""
-        return self._running[arm] is not None or self._pending[arm] is not None
+        """Whether ``arm`` is running (or stopping after) a primitive, or the base moves."""
+        return (
+            self._running[arm] is not None
+            or self._pending[arm] is not None
+            or self._base_move is not None
+        )
+
+    def move_base(self, position: float, *, speed: float = 1.0) -> Handle:
+        """Start the base towards rail ``position`` [m] (a ``move_base`` primitive).
+
+        Returns its handle (poll it like any primitive). Both arms must be idle.
+        """
+        return self.submit(
+            {"arm": "left", "action": "move_base", "rail": float(position), "speed": speed}
+        )
 
     def submit(self, primitive: Any) -> Handle:
         """Validate a primitive and start it on its arm.
@@ -213,13 +235,18 @@ class Executor:
         if issues:
             raise InvalidPrimitiveError(issues)
         arm = p.arm
-        if self._running[arm] is not None or self._pending[arm] is not None:
-            busy = self._running[arm] or self._pending[arm]
-            raise ArmBusyError(arm, busy.handle.action if busy else "?")
+        if self._base_move is not None:
+            raise ArmBusyError(arm, "move_base")
+        for a in ARMS if p.action == "move_base" else (arm,):
+            if self._running[a] is not None or self._pending[a] is not None:
+                busy = self._running[a] or self._pending[a]
+                raise ArmBusyError(a, busy.handle.action if busy else "?")
         handle = Handle(self._next_id, arm, p.action)
         self._next_id += 1
         run = _Running(handle, p, RUNNERS[p.action](self.ctx[arm], p), self.sim_time)
         self._results[handle.id] = Result(Status.RUNNING, arm=arm, action=p.action)
+        if p.action == "move_base":
+            self._base_move = handle
         if self._stopping[arm] is not None:
             self._pending[arm] = run
         else:
@@ -244,6 +271,8 @@ class Executor:
         pending = self._pending[arm]
         if pending is not None and pending.handle.id == handle.id:
             self._pending[arm] = None
+            if self._base_move is not None and self._base_move.id == handle.id:
+                self._base_move = None
             self._finish_result(pending, Status.CANCELLED, Reason.CANCELLED, "cancelled")
             return self._results[handle.id]
         run = self._running[arm]
@@ -321,6 +350,36 @@ class Executor:
     def rail_position(self) -> float:
         """The base's rail position along world y [m]."""
         return float(self.data.qpos[self._rail_q])
+
+    def base_path_blocked(self, start: float, goal: float, step: float = 0.01) -> str:
+        """Why sliding the base from ``start`` to ``goal`` [m] would collide, or "".
+
+        Samples the rail every ``step`` [m] with the arms at their commanded joints and
+        measures every watched pair against a rigid part or the robot's body.
+        """
+        fk = self._fk
+        fk.qpos[:] = self.data.qpos
+        for a in ARMS:
+            fk.qpos[self.ik.arms[a].qadr] = self.q_cmd[a]
+        ft = np.empty(6)
+        n = int(np.ceil(abs(goal - start) / step)) + 1
+        for rail in np.linspace(start, goal, n):
+            fk.qpos[self._rail_q] = rail
+            mujoco.mj_kinematics(self.model, fk)
+            for a, b, dmin in self._static_pairs:
+                d = mujoco.mj_geomDistance(self.model, fk, a, b, dmin + 0.01, ft)
+                if d < dmin:
+                    return (
+                        f"at rail {rail:.3f} m the arms (held as they are) would come "
+                        f"{d * 1000:.0f} mm between '{_geom_label(self.model, a)}' and "
+                        f"'{_geom_label(self.model, b)}' (minimum {dmin * 1000:.0f} mm): "
+                        "move the arms first"
+                    )
+        return ""
+
+    def rail_velocity(self) -> float:
+        """The base's speed along the rail [m/s]."""
+        return float(self.data.qvel[self._rail_v])
 
     def actuator_id(self, name: str) -> int:
         """Id of an actuator by name (cached)."""
@@ -436,6 +495,9 @@ class Executor:
         run = self._running[arm]
         if run is None:
             return
+        if self._base_move is not None and run.handle.id == self._base_move.id:
+            self._base_move = None
+            self.set_tool("base/rail", self.rail_position())  # hold where it is
         self._running[arm] = None
         self.ctx[arm].hold()
         self._finish_result(run, status, reason, detail)
@@ -450,7 +512,10 @@ class Executor:
         st = ctx.last_status
         if st is not None and ctx.progress_target is not None:
             pos_err, ang_err = st.position_error_m * 1000.0, st.orientation_error_deg
-        if run.handle.action == "home":
+        if run.handle.action == "move_base":
+            pos_err = abs(self.rail_position() - self.base_goal) * 1000.0
+            ang_err = 0.0
+        elif run.handle.action == "home":
             tcp = self.data.site_xpos[self.ik.arms[arm].site]
             pos_err = float(np.linalg.norm(tcp - self._home_tcp(arm))) * 1000.0
         return Result(
@@ -545,6 +610,10 @@ class Executor:
                 if ev.arm is None or ev.arm == arm:
                     run.contacts[ev.kind] += 1
             self._results[run.handle.id] = self._snapshot(run, Status.RUNNING, Reason.OK, "")
+
+
+def _geom_label(model: mujoco.MjModel, g: int) -> str:
+    return model.geom(g).name or model.body(model.geom_bodyid[g]).name
 
 
 def _velocity_limits(model: mujoco.MjModel) -> dict[str, float]:

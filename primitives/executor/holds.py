@@ -1,12 +1,14 @@
-"""Holding bodies with weld equalities switched on at run time, without teleports.
+"""Holding bodies with equalities switched on at run time, without teleports.
 
-A grasp holds a body by switching on a weld equality between the tool's body and the
-held body. Before it is switched on, the bodies' *current* relative pose is written
-into the equality's data (``relpos`` at 3:6, ``relquat`` at 6:10 of ``eq_data``), so
-the constraint holds the body where it is instead of pulling it to its compile-time
-pose. The welds must exist in the model (inactive): :func:`add_hold_welds` adds one per
-(tool, holdable body) pair to a scene's spec before it compiles; :class:`HoldManager`
-finds them by their bodies.
+A grasp holds a body by switching on an equality between the tool's body and the
+held body: a weld for a truss in the claws, a connect (point) constraint at the pinch
+point for a leaf, which may pivot between the pads as it bends on its hinge. Before
+it is switched on, the bodies' *current* relative pose is written into the equality's
+data (weld: ``relpos`` at 3:6, ``relquat`` at 6:10 of ``eq_data``; connect: the pinch
+point in each body's frame at 0:3 and 3:6), so the constraint holds the body where it
+is instead of pulling it to its compile-time pose. The equalities must exist in the
+model (inactive): :func:`add_hold_welds` adds one per (tool, holdable body) pair to a
+scene's spec before it compiles; :class:`HoldManager` finds them by their bodies.
 """
 
 from __future__ import annotations
@@ -19,6 +21,9 @@ import numpy as np
 from primitives.exceptions import HarvestBTError
 
 _EQ_WELD = mujoco.mjtEq.mjEQ_WELD
+_EQ_CONNECT = mujoco.mjtEq.mjEQ_CONNECT
+_HOLD_TYPES = (int(_EQ_WELD), int(_EQ_CONNECT))
+_BODY = mujoco.mjtObj.mjOBJ_BODY
 
 
 #: The tool bodies that can hold, and the kinds of body each may hold.
@@ -58,15 +63,18 @@ def add_hold_welds(spec: mujoco.MjSpec) -> int:
             name = hold_weld_name(arm, body)
             if name in existing:
                 continue
+            # A pinched leaf pivots between the pads (a point constraint: it can bend
+            # on its hinge while lifted); the claws hold a truss rigidly (a weld).
+            kind = mujoco.mjtEq.mjEQ_CONNECT if _LEAF.match(body) else _EQ_WELD
             spec.add_equality(
                 name=name,
-                type=mujoco.mjtEq.mjEQ_WELD,
+                type=kind,
                 objtype=mujoco.mjtObj.mjOBJ_BODY,
                 name1=TOOL_BODIES[arm],
                 name2=body,
                 active=False,
                 solref=[0.01, 1.0],
-                # Anchor 0 (MjSpec's default is (0, 1, 0)); relpose set at attach.
+                # Anchor 0 (MjSpec's default is (0, 1, 0)); the pose is set at attach.
                 data=[0.0] * 10 + [1.0, 0.0],
             )
             n += 1
@@ -99,7 +107,7 @@ class HoldManager:
         self.tool_bodies = dict(tool_bodies)
         self._welds: dict[tuple[str, int], int] = {}
         for e in range(model.neq):
-            if model.eq_type[e] != _EQ_WELD or model.eq_objtype[e] != mujoco.mjtObj.mjOBJ_BODY:
+            if int(model.eq_type[e]) not in _HOLD_TYPES or model.eq_objtype[e] != _BODY:
                 continue
             b1, b2 = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
             for arm, tool in self.tool_bodies.items():
@@ -118,8 +126,12 @@ class HoldManager:
         """Bodies ``arm`` can hold (ids)."""
         return [b for (a, b) in self._welds if a == arm]
 
-    def attach(self, arm: str, body: int) -> None:
-        """Switch on the weld between ``arm``'s tool and ``body`` at their current pose.
+    def attach(self, arm: str, body: int, point: np.ndarray | None = None) -> None:
+        """Switch on the hold between ``arm``'s tool and ``body`` at their current pose.
+
+        A weld holds ``body`` at its current pose relative to the tool; a connect (a
+        leaf) holds the material point of ``body`` now at ``point`` (world [m], the
+        pinch point; default the tool body's origin) at that point of the tool.
 
         Raises:
             HoldError: When the model has no such weld (lists the holdable bodies).
@@ -134,6 +146,14 @@ class HoldManager:
         e = self._welds[key]
         m, d = self.model, self.data
         b1, b2 = int(m.eq_obj1id[e]), int(m.eq_obj2id[e])
+        if int(m.eq_type[e]) == int(_EQ_CONNECT):
+            p = d.xpos[b1] if point is None else np.asarray(point, dtype=float)
+            m.eq_data[e, 0:3] = d.xmat[b1].reshape(3, 3).T @ (p - d.xpos[b1])
+            m.eq_data[e, 3:6] = d.xmat[b2].reshape(3, 3).T @ (p - d.xpos[b2])
+            d.eq_active[e] = 1
+            self.held[arm] = int(body)
+            self._eq_of[arm] = e
+            return
         # Pose of body2 in body1's frame.
         p1, q1 = d.xpos[b1], d.xquat[b1]
         p2, q2 = d.xpos[b2], d.xquat[b2]
@@ -174,6 +194,10 @@ class HoldManager:
             return 0.0
         m, d = self.model, self.data
         b1, b2 = int(m.eq_obj1id[e]), int(m.eq_obj2id[e])
+        if int(m.eq_type[e]) == int(_EQ_CONNECT):
+            p1 = d.xpos[b1] + d.xmat[b1].reshape(3, 3) @ m.eq_data[e, 0:3]
+            p2 = d.xpos[b2] + d.xmat[b2].reshape(3, 3) @ m.eq_data[e, 3:6]
+            return float(np.linalg.norm(p1 - p2))
         want = np.empty(3)
         mujoco.mju_rotVecQuat(want, m.eq_data[e, 3:6], d.xquat[b1])
         return float(np.linalg.norm(d.xpos[b1] + want - d.xpos[b2]))

@@ -1,7 +1,7 @@
 """Pydantic models of the motion primitives and of a command file.
 
 One model per action (``move``, ``grasp``, ``lift``, ``release``, ``cut_and_grip``,
-``place``, ``home``), discriminated on ``action``. Positions in [m], times in [s],
+``place``, ``home``, ``move_base``), discriminated on ``action``. Positions in [m], times in [s],
 forces in [N], speeds as a fraction of nominal.
 """
 
@@ -15,6 +15,7 @@ from primitives.models._common import (
     PrimitiveBase,
     Vec3,
 )
+from primitives.models.base_motion import MoveBase
 from primitives.models.command_file import MAX_PRIMITIVES, VERSIONS, CommandFile
 from primitives.models.gripper import MAX_FORCE_N, CutAndGrip, Grasp, Release
 from primitives.models.reach import Home, Move
@@ -38,6 +39,7 @@ __all__ = [
     "Grasp",
     "Home",
     "Lift",
+    "MoveBase",
     "Move",
     "Place",
     "PlaceName",

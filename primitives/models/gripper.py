@@ -71,6 +71,9 @@ class CutAndGrip(PrimitiveBase):
         target: Cut point on the peduncle [m].
         approach: Optional approach direction (normalised).
         grip_width: Opening the claws close to [m]; default: the tool's own.
+        cut_axis: Optional direction of the peduncle at the cut point, from the stem
+            towards the truss (normalised): the executor turns the blades across it
+            with the claws on the truss's side and comes in perpendicular to it.
     """
 
     action: Literal["cut_and_grip"] = Field(
@@ -84,4 +87,12 @@ class CutAndGrip(PrimitiveBase):
         default=None,
         description=f"Opening the claws close to around the peduncle [m], in "
         f"[0, {MAX_GRIP_WIDTH_M}] (left claws: 0-0.06). Default: the tool's own.",
+    )
+    cut_axis: Annotated[Approach | None, NotNull] = Field(
+        default=None,
+        description="Direction [x, y, z] of the peduncle at the cut point, from the stem "
+        "towards the truss; any nonzero vector, normalised [1]. The blades close across "
+        "it, the claws on the truss's side, and the tool comes in perpendicular to it "
+        "(the approach, or +x, with its component along the axis removed). Default: "
+        "the blades keep the claws below them.",
     )

@@ -7,13 +7,14 @@ from typing import Annotated
 from pydantic import Field, TypeAdapter
 
 from primitives.models._common import PrimitiveBase
+from primitives.models.base_motion import MoveBase
 from primitives.models.gripper import CutAndGrip, Grasp, Release
 from primitives.models.reach import Home, Move
 from primitives.models.transport import Lift, Place
 
 #: Any motion primitive; pydantic picks the model from the ``action`` field.
 Primitive = Annotated[
-    Move | Grasp | Lift | Release | CutAndGrip | Place | Home,
+    Move | Grasp | Lift | Release | CutAndGrip | Place | Home | MoveBase,
     Field(discriminator="action"),
 ]
 
@@ -26,6 +27,7 @@ PRIMITIVE_MODELS: dict[str, type[PrimitiveBase]] = {
     "cut_and_grip": CutAndGrip,
     "place": Place,
     "home": Home,
+    "move_base": MoveBase,
 }
 
 #: Every valid value of ``action``.

@@ -7,7 +7,8 @@
   Actuator "grip": position actuator on the tendon "grip_width" = finger_a + finger_b,
   so ctrl is the opening width between the pads in [m], 0 .. 0.08; pinch force <= 20 N.
   Site "tcp": the pinch point between the finger pads, 8 mm in from the fingertips
-  (fingers 30 mm long, ending at z = 0.09), +z the approach direction. The palm is
+  (fingers 50 mm long, ending at z = 0.09; the palm's front at z = 0.04 leaves a
+  42 mm deep mouth for the leaf), +z the approach direction. The palm is
   kept small so that the hand can pinch a leaf a few cm from the stem.
 -->
 <mujoco model="hand">
@@ -30,19 +31,19 @@
     <body name="hand" childclass="hand" gravcomp="1">
       <inertial mass="0.4" pos="0 0 0.03" diaginertia="0.0005 0.0005 0.0004"/>
       <geom class="hand_visual" type="cylinder" size="0.035 0.01" pos="0 0 0.01"/>
-      <geom class="hand_visual" type="box" size="0.04 0.02 0.02" pos="0 0 0.04"/>
-      <geom class="hand_collision" type="box" size="0.04 0.02 0.02" pos="0 0 0.04"/>
-      <body name="finger_a_link" pos="0 0 0.06" gravcomp="1">
-        <inertial mass="0.03" pos="0.006 0 0.015" diaginertia="1e-5 1e-5 1e-5"/>
+      <geom class="hand_visual" type="box" size="0.04 0.02 0.01" pos="0 0 0.03"/>
+      <geom class="hand_collision" type="box" size="0.04 0.02 0.01" pos="0 0 0.03"/>
+      <body name="finger_a_link" pos="0 0 0.04" gravcomp="1">
+        <inertial mass="0.03" pos="0.006 0 0.025" diaginertia="1e-5 1e-5 1e-5"/>
         <joint name="finger_a" axis="1 0 0"/>
-        <geom class="hand_visual" type="box" size="0.006 0.012 0.015" pos="0.006 0 0.015" rgba="0.8 0.55 0.1 1"/>
-        <geom class="hand_collision" type="box" size="0.006 0.012 0.015" pos="0.006 0 0.015"/>
+        <geom class="hand_visual" type="box" size="0.006 0.012 0.025" pos="0.006 0 0.025" rgba="0.8 0.55 0.1 1"/>
+        <geom class="hand_collision" type="box" size="0.006 0.012 0.025" pos="0.006 0 0.025"/>
       </body>
-      <body name="finger_b_link" pos="0 0 0.06" gravcomp="1">
-        <inertial mass="0.03" pos="-0.006 0 0.015" diaginertia="1e-5 1e-5 1e-5"/>
+      <body name="finger_b_link" pos="0 0 0.04" gravcomp="1">
+        <inertial mass="0.03" pos="-0.006 0 0.025" diaginertia="1e-5 1e-5 1e-5"/>
         <joint name="finger_b" axis="-1 0 0"/>
-        <geom class="hand_visual" type="box" size="0.006 0.012 0.015" pos="-0.006 0 0.015" rgba="0.8 0.55 0.1 1"/>
-        <geom class="hand_collision" type="box" size="0.006 0.012 0.015" pos="-0.006 0 0.015"/>
+        <geom class="hand_visual" type="box" size="0.006 0.012 0.025" pos="-0.006 0 0.025" rgba="0.8 0.55 0.1 1"/>
+        <geom class="hand_collision" type="box" size="0.006 0.012 0.025" pos="-0.006 0 0.025"/>
       </body>
       <site name="tcp" pos="0 0 0.082" size="0.004" rgba="1 0 0 1" group="4"/>
     </body>

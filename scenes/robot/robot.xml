@@ -214,20 +214,20 @@
                           <body name="right/hand" childclass="right/hand" gravcomp="1">
                             <inertial pos="0 0 0.03" mass="0.4" diaginertia="0.0005 0.0005 0.0004"/>
                             <geom class="right/hand_visual" size="0.035 0.01" pos="0 0 0.01" type="cylinder"/>
-                            <geom class="right/hand_visual" size="0.04 0.02 0.02" pos="0 0 0.04" type="box"/>
-                            <geom class="right/hand_collision" size="0.04 0.02 0.02" pos="0 0 0.04" type="box"/>
+                            <geom class="right/hand_visual" size="0.04 0.02 0.01" pos="0 0 0.03" type="box"/>
+                            <geom class="right/hand_collision" size="0.04 0.02 0.01" pos="0 0 0.03" type="box"/>
                             <site name="right/tcp" size="0.004" pos="0 0 0.082" group="4" rgba="1 0 0 1"/>
-                            <body name="right/finger_a_link" pos="0 0 0.06" gravcomp="1">
-                              <inertial pos="0.006 0 0.015" mass="0.03" diaginertia="1e-05 1e-05 1e-05"/>
+                            <body name="right/finger_a_link" pos="0 0 0.04" gravcomp="1">
+                              <inertial pos="0.006 0 0.025" mass="0.03" diaginertia="1e-05 1e-05 1e-05"/>
                               <joint name="right/finger_a" axis="1 0 0"/>
-                              <geom class="right/hand_visual" size="0.006 0.012 0.015" pos="0.006 0 0.015" type="box" rgba="0.8 0.55 0.1 1"/>
-                              <geom class="right/hand_collision" size="0.006 0.012 0.015" pos="0.006 0 0.015" type="box"/>
+                              <geom class="right/hand_visual" size="0.006 0.012 0.025" pos="0.006 0 0.025" type="box" rgba="0.8 0.55 0.1 1"/>
+                              <geom class="right/hand_collision" size="0.006 0.012 0.025" pos="0.006 0 0.025" type="box"/>
                             </body>
-                            <body name="right/finger_b_link" pos="0 0 0.06" gravcomp="1">
-                              <inertial pos="-0.006 0 0.015" mass="0.03" diaginertia="1e-05 1e-05 1e-05"/>
+                            <body name="right/finger_b_link" pos="0 0 0.04" gravcomp="1">
+                              <inertial pos="-0.006 0 0.025" mass="0.03" diaginertia="1e-05 1e-05 1e-05"/>
                               <joint name="right/finger_b" axis="-1 0 0"/>
-                              <geom class="right/hand_visual" size="0.006 0.012 0.015" pos="-0.006 0 0.015" type="box" rgba="0.8 0.55 0.1 1"/>
-                              <geom class="right/hand_collision" size="0.006 0.012 0.015" pos="-0.006 0 0.015" type="box"/>
+                              <geom class="right/hand_visual" size="0.006 0.012 0.025" pos="-0.006 0 0.025" type="box" rgba="0.8 0.55 0.1 1"/>
+                              <geom class="right/hand_collision" size="0.006 0.012 0.025" pos="-0.006 0 0.025" type="box"/>
                             </body>
                           </body>
                         </frame>
@@ -285,11 +285,11 @@
     <general name="left/wrist_3" class="left/wrist" joint="left/wrist_3" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -12.8623"/>
     <general name="left/blade" tendon="left/blade_closure" ctrlrange="0 1" forcerange="-1.6 1.6" input="pos" biastype="affine" gainprm="2" biasprm="0 -2 -0.0159999"/>
     <general name="left/claw" tendon="left/claw_width" ctrlrange="0 0.06" forcerange="-15 15" input="pos" biastype="affine" gainprm="300" biasprm="0 -300 -5.47723"/>
-    <general name="right/shoulder_pan" class="right/arm" joint="right/shoulder_pan" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -370.555"/>
-    <general name="right/shoulder_lift" class="right/arm" joint="right/shoulder_lift" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -299.198"/>
-    <general name="right/elbow" class="right/arm" joint="right/elbow" ctrlrange="-2.8 2.8" biasprm="0 -20000 -134.101"/>
-    <general name="right/wrist_1" class="right/wrist" joint="right/wrist_1" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -17.2965"/>
-    <general name="right/wrist_2" class="right/wrist" joint="right/wrist_2" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -15.2012"/>
+    <general name="right/shoulder_pan" class="right/arm" joint="right/shoulder_pan" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -370.589"/>
+    <general name="right/shoulder_lift" class="right/arm" joint="right/shoulder_lift" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -299.196"/>
+    <general name="right/elbow" class="right/arm" joint="right/elbow" ctrlrange="-2.8 2.8" biasprm="0 -20000 -134.102"/>
+    <general name="right/wrist_1" class="right/wrist" joint="right/wrist_1" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -17.2886"/>
+    <general name="right/wrist_2" class="right/wrist" joint="right/wrist_2" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -15.1611"/>
     <general name="right/wrist_3" class="right/wrist" joint="right/wrist_3" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -12.8443"/>
     <general name="right/grip" tendon="right/grip_width" ctrlrange="0 0.08" forcerange="-20 20" input="pos" biastype="affine" gainprm="300" biasprm="0 -300 -4.89898"/>
   </actuator>
