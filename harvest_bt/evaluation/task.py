@@ -61,7 +61,7 @@ def run_spec(spec: EpisodeSpec) -> dict[str, Any]:
     os.environ.setdefault("MUJOCO_GL", "egl")
     from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     s = spec.settings
     world = MujocoWorld(spec.seed, spec.difficulty, n_plants=s.n_plants, noise=s.noise)
     config = EpisodeConfig(
@@ -76,11 +76,20 @@ def run_spec(spec: EpisodeSpec) -> dict[str, Any]:
     result = run_episode(world, config)
     record = result.report.to_json()
     record["finished"] = bool(result.finished)
-    return annotate(record, spec, time.perf_counter() - t0)
+    return annotate(record, spec, time.perf_counter() - t0, time.process_time() - c0)
 
 
-def annotate(record: dict[str, Any], spec: EpisodeSpec, wall_s: float) -> dict[str, Any]:
-    """Add the plan of the episode and the worker's measurements to a report dict."""
+def annotate(
+    record: dict[str, Any], spec: EpisodeSpec, wall_s: float, cpu_s: float | None = None
+) -> dict[str, Any]:
+    """Add the plan of the episode and the worker's measurements to a report dict.
+
+    Args:
+        record: The episode's report (JSON dict); changed in place and returned.
+        spec: The planned episode.
+        wall_s: Wall time of the whole episode, scene building included [s].
+        cpu_s: CPU time of this process over the episode [s], if measured.
+    """
     record["key"] = spec.key
     record["method"] = spec.method
     record["upper_bound"] = bool(record.get("upper_bound", False) or spec.upper_bound)
@@ -88,6 +97,7 @@ def annotate(record: dict[str, Any], spec: EpisodeSpec, wall_s: float) -> dict[s
     record["worker"] = {
         "pid": os.getpid(),
         "episode_wall_s": round(wall_s, 4),
+        "episode_cpu_s": None if cpu_s is None else round(cpu_s, 4),
         "max_rss_mb": round(max_rss_mb(), 1),
     }
     return record
