@@ -65,6 +65,10 @@ MIN_BASE_MOVE_S: float = 0.3
 BASE_SETTLE_S: float = 2.0
 #: Height of the tool above a place's position when it lets go [m].
 PLACE_HEIGHT_M: float = 0.15
+#: Clearance of a carried body's lowest point over the place's rim [m].
+PLACE_CLEARANCE_M: float = 0.03
+#: How far the tool backs off upwards after letting go [m].
+RETREAT_M: float = 0.08
 #: Time a released body is given to land [s].
 SETTLE_AFTER_RELEASE_S: float = 1.0
 #: A leaf hinge this far past its range [rad] counts as overstretched ...
@@ -349,14 +353,29 @@ def _cut_gate(ctx: ArmContext, tcp: np.ndarray, axes: np.ndarray) -> tuple[int |
 
 
 def run_place(ctx: ArmContext, p: Any) -> Action:
-    """Carry what the arm holds above the named place, let go, check that it landed."""
+    """Carry what the arm holds above the named place, let go, check that it landed.
+
+    The tool goes where the held body's centre of mass is above the place and its
+    lowest point clears the place's rim by :data:`PLACE_CLEARANCE_M` (at least
+    :data:`PLACE_HEIGHT_M` above the place); it lets go, opens, backs off upwards by
+    :data:`RETREAT_M` so the body does not rest on the tool, and waits for it to land.
+    """
     ex = ctx.ex
     body = ex.holds.held[ctx.arm]
     if body is None:
         return Reason.INVALID, f"the {ctx.arm} tool holds nothing to place"
     place = np.asarray(ex.profile.places[p.place], dtype=float)
-    above = place + np.array([0.0, 0.0, PLACE_HEIGHT_M])
-    _, q0 = ctx.command_pose()
+    tcp, q0 = ctx.command_pose()
+    com = ex.data.xipos[body]
+    lowest = ex.lowest_point(body)
+    rim = ex.place_rim(p.place)
+    above = np.array(
+        [
+            place[0] + tcp[0] - com[0],
+            place[1] + tcp[1] - com[1],
+            max(place[2] + PLACE_HEIGHT_M, rim + (tcp[2] - lowest) + PLACE_CLEARANCE_M),
+        ]
+    )
     status = yield from ctx.reach_to(above, q0, p.speed, check_orientation=False)
     if status.reason is not Reason.OK and status.position_error_m > 0.05:
         return _reach_failed(status) or (Reason.OK, "")
@@ -366,10 +385,15 @@ def run_place(ctx: ArmContext, p: Any) -> Action:
     ctx.set_tool(actuator, ex.tool_range(actuator)[1])
     if ctx.arm == "left":
         ctx.set_tool(BLADE_ACTUATOR, 0.0)
+    yield from ctx.wait(0.3)
+    _, q1 = ctx.command_pose()
+    yield from ctx.reach_to(ctx.tool_pose()[0] + [0.0, 0.0, RETREAT_M], q1, p.speed)
     yield from ctx.wait(SETTLE_AFTER_RELEASE_S)
     if not ex.in_place(p.place, body):
-        pos = ex.data.xpos[body]
-        return Reason.DROPPED, f"released body came to rest at {np.round(pos, 3).tolist()}"
+        pos = ex.data.xipos[body]
+        return Reason.DROPPED, (
+            f"released body's centre of mass came to rest at {np.round(pos, 3).tolist()}"
+        )
     return Reason.OK, ""
 
 

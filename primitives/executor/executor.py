@@ -476,14 +476,28 @@ class Executor:
             self.data.eq_active[e] = 0
 
     def in_place(self, place: str, body: int) -> bool:
-        """Whether ``body`` rests inside the named place (the bin's box)."""
+        """Whether ``body``'s centre of mass rests inside the named place (the bin's box)."""
         box = self.world.bin_box(self.data) if place == "bin" else None
-        pos = self.data.xpos[body]
+        pos = self.data.xipos[body]
         if box is None:
             target = np.asarray(self.profile.places[place])
             return bool(np.linalg.norm(pos[:2] - target[:2]) < 0.15)
         lo, hi = box
         return bool(np.all(pos[:2] >= lo[:2]) and np.all(pos[:2] <= hi[:2]) and pos[2] <= hi[2])
+
+    def lowest_point(self, body: int) -> float:
+        """Height of the lowest point of ``body``'s geoms (bounding spheres) [m]."""
+        geoms = np.flatnonzero(self.model.geom_bodyid == body)
+        if not len(geoms):
+            return float(self.data.xpos[body][2])
+        return float(np.min(self.data.geom_xpos[geoms, 2] - self.model.geom_rbound[geoms]))
+
+    def place_rim(self, place: str) -> float:
+        """Height of the named place's rim (the bin's walls) [m]; its own height otherwise."""
+        box = self.world.bin_box(self.data) if place == "bin" else None
+        if box is None:
+            return float(self.profile.places[place][2])
+        return float(box[1][2])
 
     # -- internals ------------------------------------------------------------------
     def _start(self, run: _Running) -> None:
