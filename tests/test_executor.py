@@ -1,5 +1,8 @@
 """Executor on the project's robot: reaches, limits, failures, cuts (real MuJoCo + mink)."""
 
+import json
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -199,21 +202,182 @@ def test_cancel_decelerates_without_a_jump():
     assert speeds[-1] == 0.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known failure: the right arm's reach to this point is blocked (collision) "
-    "before the grasp gate is reached",
-)
+def _default_scene_executor():
+    from harvest_bt.scene import default_scene
+
+    scene = default_scene(0)
+    data = scene.make_data()
+    return scene, Executor(scene.model, data)
+
+
+def _example():
+    path = Path(__file__).parents[1] / "examples" / "commands" / "lift_leaf_and_cut.json"
+    return {
+        p.get("id", f"#{i}"): p for i, p in enumerate(json.loads(path.read_text())["primitives"])
+    }
+
+
 def test_grasp_outside_tolerance_is_missed():
-    g = truss((-1, 0, -0.15))
-    model, data, g = plant_scene(g, None)
-    ex = Executor(model, data)
-    target = g.cut_point + np.array([-0.15, 0.0, 0.10])  # in the air before the plant
-    h = ex.submit({"arm": "right", "action": "grasp", "target": target.tolist(), "grip_width": 0.0})
-    r = _run(ex, h)
+    """The example's leaf pinch, 60 mm above the leaf: the fingers close on air."""
+    scene, ex = _default_scene_executor()
+    steps = _example()
+    assert _run(ex, ex.submit(steps["to_plant2"])).ok
+    grasp = dict(steps["pinch_leaf"])
+    grasp["target"] = (np.asarray(grasp["target"]) + [0.0, 0.0, 0.06]).tolist()
+    r = _run(ex, ex.submit(grasp))
     assert r.reason is Reason.MISSED, r
+    assert r.final_error_mm <= 2.0  # the reach itself succeeded: the gate refused
     assert r.held is None
     assert f"tolerance {GRASP_TOLERANCE_M * 1000:.0f} mm" in r.detail
+
+
+def test_example_grasp_holds_the_leaf_and_lift_bends_it():
+    scene, ex = _default_scene_executor()
+    steps = _example()
+    model, data = ex.model, ex.data
+    hinge = model.joint("plant2/leaf1/hinge")
+    assert _run(ex, ex.submit(steps["to_plant2"])).ok
+    r = _run(ex, ex.submit(steps["pinch_leaf"]))
+    assert r.ok and r.held == "plant2/leaf1", r
+    q0 = float(data.qpos[hinge.qposadr[0]])
+    assert _run(ex, ex.submit(steps["lift_leaf"])).ok
+    assert float(data.qpos[hinge.qposadr[0]]) - q0 > 0.3  # the tip went up on the hinge
+
+
+def test_cut_with_a_leaf_between_the_blades_is_blocked():
+    g = truss((-1, 0, -0.15))
+    model, data, g = plant_scene(g, leaf_target=g.cut_point)
+    ex = Executor(model, data)
+    h = ex.submit(
+        {
+            "arm": "left",
+            "action": "cut_and_grip",
+            "target": g.cut_point.tolist(),
+            "approach": [0.0, 0.0, -1.0],
+        }
+    )
+    r = _run(ex, h)
+    assert r.reason is Reason.CUT_BLOCKED, r
+    assert "leaf" in r.detail and "between the blades" in r.detail
+    assert data.eq_active[model.equality("plant0/truss0/peduncle_weld").id]
+
+
+@pytest.mark.parametrize("how", ["claws_too_wide", "claws_beside_it"])
+def test_truss_cut_without_the_claws_around_it_drops(how):
+    """The blades cut, but the claws do not close on the peduncle: the truss falls."""
+    scene, ex = _default_scene_executor()
+    steps = _example()
+    assert _run(ex, ex.submit(steps["to_plant2"])).ok
+    cut = dict(steps["cut_truss"])
+    if how == "claws_too_wide":
+        cut["grip_width"] = 0.03  # they stop 30 mm apart, the peduncle is 8 mm thick
+    else:
+        # Tilt the peduncle axis the blades are turned to by 44 deg about the approach:
+        # still across the blades (cos 0.72), the claws 20 mm behind swing ~14 mm aside.
+        a = np.asarray(cut["cut_axis"], float)
+        z = np.array([1.0, 0.0, 0.0]) - a[0] * a
+        z /= np.linalg.norm(z)
+        t = np.radians(-44.0)
+        cut["cut_axis"] = (a * np.cos(t) + np.cross(z, a) * np.sin(t)).tolist()
+    body = ex.model.body("plant2/truss1").id
+    z0 = float(ex.data.xipos[body][2])
+    r = _run(ex, ex.submit(cut))
+    assert r.reason is Reason.DROPPED, r
+    assert r.held is None
+    assert not ex.data.eq_active[ex.model.equality("plant2/truss1/peduncle_weld").id]
+    for _ in range(100):
+        ex.step()
+    assert float(ex.data.xipos[body][2]) < z0 - 0.1  # it fell
+
+
+def test_move_base_slides_the_base_and_the_arms_hold():
+    model, data = robot_only()
+    ex = Executor(model, data)
+    q0 = {a: data.qpos[ex.ik.arms[a].qadr].copy() for a in ("left", "right")}
+    h = ex.move_base(-0.5)
+    with pytest.raises(ArmBusyError, match="move_base"):
+        ex.submit({"arm": "right", "action": "home"})
+    r = _run(ex, h)
+    assert r.ok and r.final_error_mm <= 2.0, r
+    assert abs(ex.rail_position() + 0.5) <= 0.002
+    for a in q0:
+        assert np.max(np.abs(data.qpos[ex.ik.arms[a].qadr] - q0[a])) < 0.01
+    # Target form: the point comes to the centre (in y) of the right arm's box.
+    r = _run(ex, ex.submit({"arm": "right", "action": "move_base", "target": [0.5, -0.8, 1.0]}))
+    assert r.ok, r
+    assert abs(ex.rail_position() - (-0.8 - ex.profile.arm("right").centre_y)) <= 0.002
+    # Semantic checks after it use the new rail position.
+    lo, hi = ex.profile.arm("left").workspace_at(ex.rail_position())
+    assert hi[1] < 0.2
+    with pytest.raises(InvalidPrimitiveError, match="workspace"):
+        ex.submit({"arm": "left", "action": "move", "target": [0.45, 0.2, 1.1]})
+
+
+def test_move_base_into_the_bin_is_refused_before_moving():
+    model, data = robot_only()
+    ex = Executor(model, data)
+    r = _run(ex, ex.move_base(0.5))
+    assert r.reason is Reason.COLLISION, r
+    assert "bin" in r.detail
+    assert abs(ex.rail_position()) < 1e-3
+
+
+def test_execute_cli_harvests_the_example(tmp_path):
+    from harvest_bt.cli.main import main
+
+    example = Path(__file__).parents[1] / "examples" / "commands" / "lift_leaf_and_cut.json"
+    report = tmp_path / "report.json"
+    assert main(["execute", str(example), "--report", str(report)]) == 0
+    rep = json.loads(report.read_text())
+    outcome = {t["id"]: t["outcome"] for t in rep["trusses"]}
+    assert outcome["plant2/truss1"] == "harvested"
+    assert [p["status"] for p in rep["primitives"]] == ["succeeded"] * 8
+    assert rep["primitives"][1]["json"]["action"] == "grasp"
+    assert set(rep["totals"]["collisions"]) == {"arm_arm", "arm_plant", "arm_fruit"}
+    assert rep["totals"]["collisions"]["arm_arm"] == 0
+
+
+def test_execute_cli_paper_grasp_runs_and_reports(tmp_path, capsys):
+    from harvest_bt.cli.main import main
+
+    example = Path(__file__).parents[1] / "examples" / "commands" / "paper_grasp.json"
+    report = tmp_path / "report.json"
+    rc = main(["execute", str(example), "--report", str(report)])
+    assert rc in (0, 3)
+    rep = json.loads(report.read_text())
+    (prim,) = rep["primitives"]
+    assert prim["json"] == json.loads(example.read_text()) | {
+        "speed": 1.0,
+        "timeout_s": prim["json"]["timeout_s"],
+        "frame": "world",
+    }
+    assert prim["reason"] in {r.value for r in Reason}
+    assert (rc == 0) == (prim["status"] == "succeeded")
+
+
+def test_execute_cli_checks_the_whole_file_before_moving(tmp_path, capsys):
+    from harvest_bt.cli.main import main
+
+    bad = tmp_path / "bad.json"
+    bad.write_text(
+        json.dumps(
+            [
+                {"arm": "left", "action": "home"},
+                {
+                    "arm": "right",
+                    "action": "grasp",
+                    "target": [0.42, -0.1, 1.15],
+                    "grip_width": 0.5,
+                },
+            ]
+        )
+    )
+    report = tmp_path / "r.json"
+    assert main(["execute", str(bad), "--report", str(report)]) == 1
+    err = capsys.readouterr().err
+    assert f"{bad}: 1/grip_width:" in err
+    assert not report.exists()  # nothing ran
+    assert main(["execute", str(tmp_path / "missing.json")]) == 2
 
 
 def test_cut_and_grip_detaches_and_holds_the_truss():

@@ -54,6 +54,8 @@ CLAW_REACH_M: float = 0.012
 CLAW_HALF_WIDTH_M: float = 0.012
 #: Depth range of the pads along the tool axis, relative to the claw centre [m].
 CLAW_DEPTH_M: tuple[float, float] = (-0.027, 0.008)
+#: The claws hold the peduncle only if they close to within this of its thickness [m].
+CLAW_HOLD_SLACK_M: float = 0.004
 #: Claw opening when they close on a peduncle, unless the primitive gives one [m].
 CLAW_CLOSED_M: float = 0.006
 #: The base's rail actuator, nominal speed [m/s] (half its joint speed limit), the
@@ -266,7 +268,8 @@ def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
     within :data:`LEAF_BLOCK_M` of the blades' closing path; else ``cut_blocked``.
     The claws then hold the truss if its side of the peduncle passes between the claw
     pads (:data:`CLAW_REACH_M`, :data:`CLAW_HALF_WIDTH_M`, :data:`CLAW_DEPTH_M` in the
-    tool frame); else it falls and the result is ``dropped``.
+    tool frame) and clamp it (they close to within :data:`CLAW_HOLD_SLACK_M` of its
+    thickness, or the truss stops them earlier); else it falls: ``dropped``.
     """
     ex = ctx.ex
     if ctx.arm != "left":
@@ -291,10 +294,20 @@ def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
     if truss is None:
         return Reason.CUT_BLOCKED, why
     caught = _claws_around(ctx, truss, tcp_at_cut=tcp, axes=axes)
+    opening = ctx.tool_width(GRIP_ACTUATOR["left"])
+    thickness = 2.0 * float(ex.model.geom_size[ex.peduncle_geoms(truss)[0], 0])
     ex.detach_truss(truss)
     if not caught:
         yield from ctx.wait(0.3)
         return Reason.DROPPED, "the truss's peduncle was not between the claws: the truss fell"
+    # Clamped: closed down to the peduncle, or stopped early by the truss between them.
+    clamped = opening <= thickness + CLAW_HOLD_SLACK_M or opening > width + CLAW_HOLD_SLACK_M
+    if not clamped:
+        yield from ctx.wait(0.3)
+        return Reason.DROPPED, (
+            f"the claws closed to {opening * 1000:.1f} mm without clamping the peduncle "
+            f"({thickness * 1000:.1f} mm thick): the truss fell"
+        )
     ex.holds.attach("left", truss)
     ex.contacts.set_ignored("left", [truss])
     return Reason.OK, ""
