@@ -103,3 +103,55 @@ def test_kill_minus_nine_mid_run_then_resume_loses_and_doubles_nothing(tmp_path)
     assert sorted(keys) == sorted(s.key for s in plan)  # every episode exactly once
     assert rep.resumed == len(done_before) and keys[: len(done_before)] == done_before
     assert set(CALLS).isdisjoint(done_before) and len(CALLS) == 40 - len(done_before)
+
+
+SCRIPT_REPORT = (
+    SCRIPT.replace("    run_evaluation(plan,", "    rep = run_evaluation(plan,")
+    + """
+    import json
+    print(json.dumps({{"interrupted": rep.interrupted, "ran": rep.ran,
+                      "records": len(rep.records)}}))
+"""
+)
+
+
+def test_ctrl_c_stops_the_run_quickly_and_writes_a_partial_summary(tmp_path):
+    script = tmp_path / "run.py"
+    script.write_text(SCRIPT_REPORT.format(tests=str(TESTS)))
+    out = tmp_path / "run"
+    results = out / "results.jsonl"
+    env = dict(os.environ, FAKE_EPISODE_S="0.3")
+    proc = subprocess.Popen(
+        [sys.executable, str(script), str(out)],
+        env=env,
+        stdout=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal's job
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            if results.exists() and len(results.read_bytes().splitlines()) >= 4:
+                break
+            time.sleep(0.05)
+        workers = _children(proc.pid)
+        t0 = time.monotonic()
+        os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C reaches the parent and its workers
+        stdout, _ = proc.communicate(timeout=20)
+        stop_s = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, stdout
+    rep = json.loads(stdout.strip().splitlines()[-1])
+    assert rep["interrupted"] and 4 <= rep["records"] < 40
+    assert stop_s < 5.0, f"took {stop_s:.1f} s to stop"
+    keys = [json.loads(x)["key"] for x in results.read_text().splitlines()]
+    assert len(keys) == len(set(keys)) == rep["records"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["episodes_done"] == rep["records"] and summary["episodes_planned"] == 40
+    time.sleep(0.2)
+    left = [w for w in workers if _alive(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left, f"workers still running after Ctrl-C: {left}"

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import signal
 import threading
 import time
 from collections.abc import Iterator, Sequence
@@ -63,9 +64,14 @@ def _exit_with_parent(poll_s: float = 0.5) -> None:
 
 
 def _init_worker() -> None:
-    """Pool initialiser: environment, exit with the parent, one OpenCV thread."""
+    """Pool initialiser: environment, exit with the parent, one OpenCV thread, no Ctrl-C.
+
+    A Ctrl-C reaches the whole process group; only the parent handles it (it stops the
+    workers), so a worker never dies half-way through sending a result.
+    """
     for k, v in worker_env().items():
         os.environ.setdefault(k, v)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _exit_with_parent()
     with contextlib.suppress(ImportError):
         import cv2
@@ -136,7 +142,7 @@ class LocalBackend:
         """Submit every episode to the pool; yield outcomes as they complete.
 
         Closing the generator early (an interrupt) cancels what has not started and
-        waits for the running episodes' workers to exit.
+        terminates the workers (their running episodes are run again on resume).
         """
         if not specs:
             return
@@ -147,6 +153,7 @@ class LocalBackend:
                 mp_context=ctx,
                 initializer=_init_worker,
             )
+            completed = False
             try:
                 pending: dict[Future[EpisodeOutcome], EpisodeSpec] = {
                     pool.submit(call_episode, fn, s): s for s in specs
@@ -156,7 +163,14 @@ class LocalBackend:
                     for fut in done:
                         spec = pending.pop(fut)
                         yield _result(fut, spec)
+                completed = True
             finally:
+                if not completed:
+                    # Interrupted or closed early: the running episodes' results would
+                    # not be stored anyway, so stop the workers instead of waiting.
+                    for proc in list(getattr(pool, "_processes", {}).values()):
+                        with contextlib.suppress(Exception):
+                            proc.terminate()
                 pool.shutdown(wait=True, cancel_futures=True)
 
 

@@ -96,7 +96,9 @@ def draw_success(
                 bx0 = int(gx + mi * bar_w + 2)
                 bx1 = int(gx + (mi + 1) * bar_w - 2)
                 colour = PALETTE[mi % len(PALETTE)]
-                cv2.rectangle(img, (bx0, y_of(r["success_rate"])), (bx1, y1), colour, -1)
+                # at least 3 px high, so a 0 % bar still shows its colour
+                top_y = min(y_of(r["success_rate"]), y1 - 3)
+                cv2.rectangle(img, (bx0, top_y), (bx1, y1), colour, -1)
                 lo, hi = r["success_ci95"]
                 cx = (bx0 + bx1) // 2
                 cv2.line(img, (cx, y_of(lo)), (cx, y_of(hi)), (20, 20, 20), 2)
