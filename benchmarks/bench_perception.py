@@ -90,6 +90,9 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
             seg, _ = cam.renderer.segmentation(data)
 
             def timed(q, fn, *a, lat=r["lat"], cpu=r["cpu"]):
+                # Cold: a perceiver keeps per-frame work between questions on one frame;
+                # drop it so each answer is timed as if it were the first on its frame.
+                getattr(fn.__self__, "forget", lambda: None)()
                 t0, c0 = time.perf_counter(), time.thread_time()
                 out = fn(*a)
                 lat.setdefault(q, []).append((time.perf_counter() - t0) * 1e3)

@@ -82,6 +82,8 @@ class ColorConfig:
             and ``region_back_m`` the other way, in [m].
         region_back_m: See ``region_side_m`` [m].
         region_width_m: Region width when no stem is seen (centred on the box) [m].
+        region_radius_m: Half size of the region around a cut point estimated from
+            the peduncle's bend in [m].
         front_margin_m: A leaf pixel occludes when nearer than the truss by this in [m].
         occluded_ratio: Q1 says occluded when the ratio reaches this.
         peduncle_radius_m: Surface-to-axis depth offset of the peduncle in [m].
@@ -97,6 +99,14 @@ class ColorConfig:
             (its bend into the rachis) in [m].
         kink_reach_m: Strand points farther than this from the stem are not fitted [m].
         kink_min_bend: Least rachis-minus-peduncle tilt accepted as a bend in [rad].
+        stem_reach_m: The truss's stem passes within this of its top fruit in [m].
+        stem_min_share: Brown components smaller than this share of the largest are
+            not stems (shaded fruit edges, specks).
+        rachis_min_m: A strand this long (image box diagonal) counts as a rachis [m].
+        rachis_line_tol_m: Strand pieces this close to each other's line are one
+            rachis in [m].
+        rachis_join_m: Strands closer than this are one truss's (peduncle and rachis,
+            or a rachis broken by a fruit in front) in [m].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
         depth_window_px: Half size of the depth median window in [px].
@@ -119,6 +129,7 @@ class ColorConfig:
     region_side_m: float = 0.04
     region_back_m: float = 0.01
     region_width_m: float = 0.05
+    region_radius_m: float = 0.02
     front_margin_m: float = 0.01
     occluded_ratio: float = 0.01
     peduncle_radius_m: float = 0.004
@@ -132,6 +143,11 @@ class ColorConfig:
     kink_range_m: tuple[float, float] = (0.05, 0.10)
     kink_reach_m: float = 0.16
     kink_min_bend: float = 0.12
+    stem_reach_m: float = 0.12
+    stem_min_share: float = 0.25
+    rachis_min_m: float = 0.07
+    rachis_line_tol_m: float = 0.015
+    rachis_join_m: float = 0.03
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
@@ -177,6 +193,7 @@ class _Crop:
     depth: NDArray[np.float32]
     leafish: NDArray[np.bool_]
     roi: _Roi | None = None
+    cut: _Cut | None = None
 
 
 @dataclass(frozen=True)
@@ -189,6 +206,20 @@ class _Roi:
     stem: NDArray[np.bool_]
     depth: NDArray[np.float32]
     valid: NDArray[np.bool_]
+    red: NDArray[np.bool_]
+    stems: dict[Any, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _Cut:
+    """A cut-point estimate: world point, pixel, axis, how, evidence, strand mask."""
+
+    point: NDArray[np.float64]
+    pixel: tuple[float, float]
+    axis: tuple[float, float, float] | None
+    source: str
+    evidence: dict[str, Any]
+    strand: NDArray[np.bool_] | None
 
 
 @dataclass(frozen=True)
@@ -238,6 +269,10 @@ class ColorPerceiver:
     def __repr__(self) -> str:
         return f"ColorPerceiver({self.config!r})"
 
+    def forget(self) -> None:
+        """Drop the per-frame cache (the next question recomputes everything)."""
+        self._frame_cache = None
+
     # -- frame and ROI --------------------------------------------------------------
 
     def _frame(self, obs: Observation) -> _Frame:
@@ -267,21 +302,79 @@ class ColorPerceiver:
         depth: NDArray[np.float32],
         scale: int,
         origin: tuple[int, int],
+        split: bool = True,
     ) -> tuple[
         NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_], list[_Group]
     ]:
         """HSV, valid depth, red mask, leaf-band mask and red groups of an image patch.
 
         ``scale`` is the patch's subsampling step and ``origin`` its top-left corner in
-        full-resolution pixels; groups come back in full-resolution pixels.
+        full-resolution pixels; groups come back in full-resolution pixels. ``split``
+        splits groups between rachis strands (find_trusses; crops reuse its boxes).
         """
         hsv = to_hsv(rgb)
         valid = depth > 0
         k = 3 if scale == 1 else 1
         red = refine(self.config.red.mask(hsv), k, k + 2) & valid
         leafish = self.config.leaf.mask(hsv)
-        groups = self._groups(obs, red, depth, scale, origin, red | leafish)
+        strands = self._rachises(obs, hsv, leafish, depth, scale) if split else None
+        groups = self._groups(obs, red, depth, scale, origin, red | leafish, strands)
         return hsv, valid, red, leafish, groups
+
+    def _rachises(
+        self,
+        obs: Observation,
+        hsv: NDArray[np.uint8],
+        leafish: NDArray[np.bool_],
+        depth: NDArray[np.float32],
+        scale: int,
+    ) -> tuple[NDArray[np.int32], list[tuple[int, NDArray[np.float64], NDArray[np.float64]]]]:
+        """Long peduncle/rachis strands outside leaves, pieces on one line merged.
+
+        Returns the label image and, per strand, its label, centroid and unit
+        direction (patch pixels). A strand split by a fruit in front is one rachis
+        when each piece lies on the other's line.
+        """
+        c = self.config
+        ped = c.peduncle.mask(hsv)
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
+        leaf = refine(leafish & ~ped, 3 if scale == 1 else 1, 0)
+        in_leaf = cv2.dilate(leaf.astype(np.uint8), k) > 0
+        m = ped & ~in_leaf & (depth > 0)
+        labels, blobs = components(m, max(4, c.min_peduncle_px // scale))
+        few = depth[::8, ::8]
+        zs = float(np.median(few[few > 0])) if (few > 0).any() else 0.6
+        s_px = px_per_m(obs, zs) / scale
+        lines = []
+        for b in blobs:
+            if np.hypot(b.box[2] - b.box[0], b.box[3] - b.box[1]) < c.rachis_min_m * s_px:
+                continue
+            vv, uu = np.nonzero(labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label)
+            pts = np.stack([uu + b.box[0], vv + b.box[1]], 1).astype(float)
+            ctr = pts.mean(0)
+            _, sv, vt = np.linalg.svd(pts - ctr, full_matrices=False)
+            # Thin and long: std across below a quarter of std along (calyx clumps fail).
+            if sv[1] > 0.25 * sv[0] or 4.0 * sv[0] / np.sqrt(len(pts)) < c.rachis_min_m * s_px:
+                continue
+            lines.append([b.label, ctr, vt[0], pts])
+        # Merge pieces of one rachis (collinear within a few millimetres).
+        tol = c.rachis_line_tol_m * s_px
+        merged: list[list[Any]] = []
+        join = c.rachis_join_m * s_px
+        for ln in lines:
+            for mg in merged:
+                a, b = mg[3][:: max(1, len(mg[3]) // 150)], ln[3][:: max(1, len(ln[3]) // 150)]
+                gap = float(np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1).min()))
+                if gap < join or all(
+                    float(np.abs((q[3] - p[1]) @ np.array([-p[2][1], p[2][0]])).mean()) < tol
+                    for p, q in ((mg, ln), (ln, mg))
+                ):
+                    labels[labels == ln[0]] = mg[0]
+                    mg[3] = np.concatenate([mg[3], ln[3]])
+                    break
+            else:
+                merged.append(ln)
+        return labels, [(mg[0], mg[1], mg[2]) for mg in merged]
 
     def _groups(
         self,
@@ -291,12 +384,16 @@ class ColorPerceiver:
         scale: int,
         origin: tuple[int, int],
         cover: NDArray[np.bool_] | None = None,
+        strands: tuple[NDArray[np.int32], list[Any]] | None = None,
     ) -> list[_Group]:
         """Red blobs grouped into trusses.
 
         Blobs join when their boxes touch within ``group_gap_m``, or within
         ``bridge_gap_m`` when the box spanning both is mostly fruit and leaf (fruit
         seen in pieces between the leaflets of a leaf in front), and their depths agree.
+        A group that two distinct rachis strands run through is split between them,
+        each red pixel going to the nearer strand (trusses of neighbouring plants
+        that overlap in the image).
         """
         c = self.config
         labels, blobs = components(red, max(1, c.min_fruit_px // (scale * scale)))
@@ -333,21 +430,57 @@ class ColorPerceiver:
             box = blobs[idx[0]].box
             for i in idx[1:]:
                 box = _union(box, blobs[i].box)
-            box = (
-                box[0] * scale + ou,
-                box[1] * scale + ov,
-                box[2] * scale + ou,
-                box[3] * scale + ov,
-            )
-            area = sum(blobs[i].area for i in idx)
-            cu = sum(blobs[i].centroid[0] * blobs[i].area for i in idx) / area
-            cv = sum(blobs[i].centroid[1] * blobs[i].area for i in idx) / area
-            zz = float(np.median([z[i] for i in idx]))
-            groups.append(
-                _Group(box, area * scale * scale, zz, (cu * scale + ou, cv * scale + ov), len(idx))
-            )
+            sl = (slice(box[1], box[3]), slice(box[0], box[2]))
+            mask = np.isin(labels[sl], [blobs[i].label for i in idx])
+            for part, pbox in self._split(mask, box, strands, scale, obs):
+                vv, uu = np.nonzero(part)
+                if vv.size == 0:
+                    continue
+                zz = depth[pbox[1] : pbox[3], pbox[0] : pbox[2]][part]
+                zz = zz[zz > 0]
+                if zz.size == 0:
+                    continue
+                gb = (
+                    (int(uu.min()) + pbox[0]) * scale + ou,
+                    (int(vv.min()) + pbox[1]) * scale + ov,
+                    (int(uu.max()) + 1 + pbox[0]) * scale + ou,
+                    (int(vv.max()) + 1 + pbox[1]) * scale + ov,
+                )
+                cu = (float(uu.mean()) + pbox[0]) * scale + ou
+                cv = (float(vv.mean()) + pbox[1]) * scale + ov
+                groups.append(
+                    _Group(
+                        gb, int(vv.size) * scale * scale, float(np.median(zz)), (cu, cv), len(idx)
+                    )
+                )
         groups.sort(key=lambda g: g.centroid[0])
         return groups
+
+    def _split(
+        self,
+        mask: NDArray[np.bool_],
+        box: Box,
+        strands: tuple[NDArray[np.int32], list[Any]] | None,
+        scale: int,
+        obs: Observation,
+    ) -> list[tuple[NDArray[np.bool_], Box]]:
+        """Split a group's mask between the distinct rachis strands running through it."""
+        if strands is None:
+            return [(mask, box)]
+        labels, lines = strands
+        sl = (slice(box[1], box[3]), slice(box[0], box[2]))
+        inside = set(np.unique(labels[sl][labels[sl] > 0]).tolist())
+        own = [ln for ln in lines if ln[0] in inside]
+        if len(own) < 2:
+            return [(mask, box)]
+        dists = []
+        for lab, _, _ in own:
+            free = (labels[sl] != lab).astype(np.uint8)
+            dists.append(cv2.distanceTransform(free, cv2.DIST_L2, 3))
+        nearest = np.argmin(np.stack(dists), axis=0)
+        min_px = max(1, self.config.min_fruit_px // (scale * scale))
+        parts = [(mask & (nearest == i), box) for i in range(len(own))]
+        return [p for p in parts if int(p[0].sum()) >= min_px] or [(mask, box)]
 
     def _crop(self, f: _Frame, truss: TrussRef) -> _Crop:
         """The crop around a truss's box: generous enough for the region and the leaf."""
@@ -369,7 +502,9 @@ class ColorPerceiver:
         if box in f.crops:
             return f.crops[box]
         sl = (slice(box[1], box[3]), slice(box[0], box[2]))
-        hsv, valid, red, leafish, groups = self._detect(obs, obs.rgb[sl], obs.depth[sl], 1, box[:2])
+        hsv, valid, red, leafish, groups = self._detect(
+            obs, obs.rgb[sl], obs.depth[sl], 1, box[:2], split=False
+        )
         crop = _Crop(box, hsv, valid, red, groups, obs.depth[sl], leafish)
         f.crops[box] = crop
         return crop
@@ -378,6 +513,18 @@ class ColorPerceiver:
         crop = self._crop(f, truss)
         best = max(crop.groups, key=lambda g: _overlap(g.box, truss.box), default=None)
         if best is not None and _overlap(best.box, truss.box) > 0:
+            b, t = best.box, truss.box
+            if (b[2] - b[0]) * (b[3] - b[1]) > 1.5 * (t[2] - t[0]) * (t[3] - t[1]):
+                # Merged with a neighbour here but split by find_trusses: keep to the
+                # truss's own box (a few pixels of slack for the subsampled detection).
+                m = 3
+                box = (
+                    max(b[0], t[0] - m),
+                    max(b[1], t[1] - m),
+                    min(b[2], t[2] + m),
+                    min(b[3], t[3] + m),
+                )
+                best = _Group(box, best.pixels, best.depth, best.centroid, best.blobs)
             return best, crop
         u, v, z = f.obs.world_to_pixel(np.asarray(truss.position, float))
         reach = 0.05 * px_per_m(f.obs, z if z > 0.05 else 0.6)
@@ -404,7 +551,7 @@ class ColorPerceiver:
         ped = c.peduncle.mask(hsv) & ~crop.red
         stem = c.stem.mask(hsv) & ~crop.red
         leaf = refine(crop.leafish & ~ped & ~stem, 3, 5)
-        crop.roi = _Roi(crop.box, leaf, ped & ~leaf, stem, crop.depth, crop.valid)
+        crop.roi = _Roi(crop.box, leaf, ped & ~leaf, stem, crop.depth, crop.valid, crop.red)
         return crop.roi
 
     # -- find_trusses ---------------------------------------------------------------
@@ -447,23 +594,60 @@ class ColorPerceiver:
 
     # -- Q1 -------------------------------------------------------------------------
 
-    def _stem(self, roi: _Roi, g: _Group, s: float) -> tuple[float, float, float] | None:
-        """(u, v, depth) of the main stem above the truss.
+    def _stem(self, roi: _Roi, g: _Group, s: float) -> tuple[float, float, float, float] | None:
+        """The truss's own stem: (u at the cut-point height, centroid u, v, depth).
 
-        The largest brown component in the rows above the truss box, behind the fruit.
+        Brown components in the rows above the truss box, behind the fruit; each gets a
+        line u(v) (stems look slanted off the image centre); the one passing nearest
+        the truss's top fruit is its stem (a neighbour plant's stem is ~0.2 m away).
+        The first value is that line's column at ``region_above_m``'s middle height;
+        the others are the component's centroid and median depth (for 3D).
         """
+        key = (g.box, round(s, 3))
+        if key in roi.stems:
+            return roi.stems[key]
+        roi.stems[key] = out = self._find_stem(roi, g, s)
+        return out
+
+    def _find_stem(
+        self, roi: _Roi, g: _Group, s: float
+    ) -> tuple[float, float, float, float] | None:
+        c = self.config
         top = g.box[1] - roi.box[1]
         r0 = max(0, int(top - 0.12 * s))
         rows = slice(r0, max(0, int(top)))
         m = roi.stem[rows] & roi.valid[rows] & (roi.depth[rows] > g.depth - 0.03)
-        if m.sum() < self.config.min_peduncle_px:
+        if m.sum() < c.min_peduncle_px:
             return None
-        labels, blobs = components(m, self.config.min_peduncle_px)
+        labels, blobs = components(m, c.min_peduncle_px)
         if not blobs:
             return None
-        b = blobs[0]
-        z = float(np.median(roi.depth[rows][labels == b.label]))
-        return b.centroid[0] + roi.box[0], b.centroid[1] + roi.box[1] + r0, z
+        red_top = np.nonzero(roi.red[top : top + 3])[1] if top >= 0 else np.zeros(0)
+        u_top = float(np.mean(red_top)) + roi.box[0] if red_top.size else None
+        if u_top is None:
+            u_top = 0.5 * (g.box[0] + g.box[2])
+        v_at = g.box[1] - 0.5 * (c.region_above_m[0] + c.region_above_m[1]) * s
+        best = None
+        big = [b for b in blobs if b.area >= c.stem_min_share * blobs[0].area]
+        for b in big[:6]:
+            sub = labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label
+            vv, uu = np.nonzero(sub)
+            step = max(1, vv.size // 200)
+            vv = vv[::step] + b.box[1] + r0 + roi.box[1]
+            uu = uu[::step] + b.box[0] + roi.box[0]
+            if np.ptp(vv) >= 4:
+                slope, icpt = np.polyfit(vv, uu, 1)
+            else:
+                slope, icpt = 0.0, float(np.mean(uu))
+            u_at = float(slope * v_at + icpt)
+            dist = abs(u_at - u_top)
+            if best is None or dist < best[0]:
+                dz = roi.depth[rows][b.box[1] : b.box[3], b.box[0] : b.box[2]][sub]
+                z = float(np.median(dz))
+                best = (dist, u_at, b.centroid[0] + roi.box[0], b.centroid[1] + r0 + roi.box[1], z)
+        if best is None or best[0] > c.stem_reach_m * s:
+            return None
+        return best[1], best[2], best[3], best[4]
 
     def _stem_u(self, roi: _Roi, g: _Group, s: float) -> float | None:
         st = self._stem(roi, g, s)
@@ -493,10 +677,20 @@ class ColorPerceiver:
         roi = self._roi(crop)
         s = px_per_m(obs, g.depth)
         stem_u = self._stem_u(roi, g, s)
-        region = self._region(obs, g, stem_u)
+        cut = self._estimate_cut(obs, g, crop)
+        if cut.source == "peduncle_kink":
+            # The peduncle's bend was seen: the region is centred on the estimate.
+            r = c.region_radius_m * s
+            cu, cv = cut.pixel
+            region = (int(cu - r), int(cv - r), int(cu + r) + 1, int(cv + r) + 1)
+        else:
+            region = self._region(obs, g, stem_u)
         ox, oy = roi.box[0], roi.box[1]
+        h, w = roi.leaf.shape
+        region = _clip(region, ox + w, oy + h)
+        region = (max(region[0], ox), max(region[1], oy), region[2], region[3])
         u0, v0, u1, v1 = region[0] - ox, region[1] - oy, region[2] - ox, region[3] - oy
-        if u1 <= u0 or v1 <= v0 or u0 < 0 or v0 < 0:
+        if u1 <= u0 or v1 <= v0:
             raise PerceptionError(
                 self.name, question, f"cut-point region {list(region)} is outside the image"
             )
@@ -652,7 +846,7 @@ class ColorPerceiver:
         st = self._stem(roi, g, px_per_m(obs, g.depth))
         if st is None:
             return None
-        return obs.pixel_to_world(st[0], st[1], st[2] + self.config.stem_radius_m)[:2]
+        return obs.pixel_to_world(st[1], st[2], st[3] + self.config.stem_radius_m)[:2]
 
     def _kink(
         self, pts: NDArray[np.float64], stem: NDArray[np.float64]
@@ -726,17 +920,11 @@ class ColorPerceiver:
         d = horiz * np.cos(tilt) - np.array([0.0, 0.0, np.sin(tilt)])
         return d, anchor
 
-    def cut_point(self, obs: Observation, truss: TrussRef) -> CutPointAnswer:
-        """Q3: a 3D line fitted to peduncle pixels above the truss, anchored at the stem.
-
-        The peduncle leaves the stem towards the camera; the cut point lies
-        ``cut_fraction`` of the nominal peduncle length along it from the stem's
-        surface. Without a visible peduncle: the truss top plus ``fallback_offset_m``.
-        """
-        t0 = time.perf_counter()
+    def _estimate_cut(self, obs: Observation, g: _Group, crop: _Crop) -> _Cut:
+        """The cut point of a located truss (cached on the crop; see :meth:`cut_point`)."""
+        if crop.cut is not None:
+            return crop.cut
         c = self.config
-        f = self._frame(obs)
-        g, crop = self._locate(f, truss, "cut_point")
         roi = self._roi(crop)
         strand = self._strand(obs, roi, g)
         ev: dict[str, Any] = {
@@ -800,12 +988,30 @@ class ColorPerceiver:
             p = top + np.asarray(c.fallback_offset_m)
         u, v, _ = obs.world_to_pixel(p)
         ev["source"] = source
+        crop.cut = _Cut(np.asarray(p, float), (float(u), float(v)), axis, source, ev, strand)
+        return crop.cut
+
+    def cut_point(self, obs: Observation, truss: TrussRef) -> CutPointAnswer:
+        """Q3: the peduncle's cut point from a 3D fit of its pixels, anchored at the stem.
+
+        The strand of peduncle-coloured pixels above the truss is back-projected; its
+        height against the distance from the stem's axis is fitted by a hinge (the
+        peduncle's bend into the rachis), and the cut point lies ``cut_fraction`` of
+        the peduncle from the stem's surface. Without a bend: a straight fit of the
+        strand's top anchored at the stem (with a nominal peduncle when the strand is
+        too steep to be one); without a strand: the truss top plus
+        ``fallback_offset_m``.
+        """
+        t0 = time.perf_counter()
+        f = self._frame(obs)
+        g, crop = self._locate(f, truss, "cut_point")
+        cut = self._estimate_cut(obs, g, crop)
         return CutPointAnswer(
-            pixel=(float(u), float(v)),
-            point=tuple(float(x) for x in p),
-            axis=axis,
-            source=source,
+            pixel=cut.pixel,
+            point=tuple(float(x) for x in cut.point),
+            axis=cut.axis,
+            source=cut.source,
             latency_ms=(time.perf_counter() - t0) * 1e3,
-            evidence=ev,
-            images={} if strand is None else {"peduncle_mask_roi": strand},
+            evidence=dict(cut.evidence),
+            images={} if cut.strand is None else {"peduncle_mask_roi": cut.strand},
         )
