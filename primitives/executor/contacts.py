@@ -129,11 +129,15 @@ class ContactMonitor:
         cats = self.categories
         now: set[tuple[int, int]] = set()
         events: list[ContactEvent] = []
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if c.dist > 0.0:
-                continue
-            g1, g2 = int(c.geom1), int(c.geom2)
+        if data.ncon == 0:
+            self._active = now
+            return events
+        geoms = data.contact.geom[: data.ncon]
+        c = cats[geoms]
+        arm_involved = np.any((c == ARM_LEFT) | (c == ARM_RIGHT), axis=1)
+        touching = data.contact.dist[: data.ncon] <= 0.0
+        for i in np.flatnonzero(arm_involved & touching):
+            g1, g2 = int(geoms[i, 0]), int(geoms[i, 1])
             kind = _kind(int(cats[g1]), int(cats[g2]))
             if kind is None:
                 continue

@@ -42,8 +42,6 @@ from primitives.validation import check_semantics, load_command_file, parse_prim
 STOP_TIME_PER_RAD_S: float = 0.25
 #: Shortest stop [s].
 MIN_STOP_S: float = 0.08
-#: Bodies' velocities below this [m/s, rad/s] are zeroed in idle holds (denormals).
-DENORMAL_FLUSH: float = 1e-25
 
 
 class ArmBusyError(HarvestBTError):
@@ -256,9 +254,13 @@ class Executor:
     def poll(self, handle: Handle) -> Result:
         """The primitive's current :class:`Result`."""
         try:
-            return self._results[handle.id]
+            result = self._results[handle.id]
         except (KeyError, AttributeError):
             raise UnknownHandleError(f"unknown handle {handle!r}") from None
+        run = self._running.get(handle.arm)
+        if not result.done and run is not None and run.handle.id == handle.id:
+            return self._snapshot(run, Status.RUNNING, Reason.OK, "")
+        return result
 
     def cancel(self, handle: Handle) -> Result:
         """Cancel a running primitive: the arm decelerates smoothly and holds.
@@ -303,8 +305,7 @@ class Executor:
                     self._finish(arm, Status.FAILED, Reason.TIMEOUT, "timed out")
                     self.stop_arm(arm)
         self._command()
-        for _ in range(self.n_substeps):
-            mujoco.mj_step(self.model, self.data)
+        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
         self._observe()
 
     def run(
@@ -623,7 +624,6 @@ class Executor:
             for ev in events:
                 if ev.arm is None or ev.arm == arm:
                     run.contacts[ev.kind] += 1
-            self._results[run.handle.id] = self._snapshot(run, Status.RUNNING, Reason.OK, "")
 
 
 def _geom_label(model: mujoco.MjModel, g: int) -> str:

@@ -58,8 +58,11 @@ MIN_DISTANCE_M: float = 0.02
 #: Added to every pair's minimum distance in the IK: the position servos lag the
 #: commanded joints by up to ~2 mm at the tool, so the real distance holds (measured).
 TRACKING_MARGIN_M: float = 0.003
-#: Distance below which a geom pair enters the collision limit [m].
+#: Distance below which a geom pair enters the collision limit [m] (at most) ...
 DETECTION_DISTANCE_M: float = 0.06
+#: ... and per pair, its minimum distance plus this: more than two tools at the speed
+#: cap close in one 10 ms period [m].
+DETECTION_MARGIN_M: float = 0.025
 #: Fraction of the margin ``d - d_min`` a watched pair may close per control period.
 #: mink's collision limit bounds the *displacement* of a period by
 #: ``gain * (d - d_min) / dt``, so its gain is this fraction times ``dt``: at 100 Hz
@@ -324,6 +327,8 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         self.max_num_contacts = len(self.geom_id_pairs)
         self._pairs = np.array(pairs, dtype=int).reshape(-1, 2)
         self._dmin = np.asarray(min_distances, dtype=float)
+        # A pair enters the QP within its minimum distance plus the detection margin.
+        self._detect = np.minimum(self._dmin + DETECTION_MARGIN_M, detection_distance)
         self._ft2 = np.empty(6)
         self._geoms, inverse = np.unique(self._pairs.reshape(-1), return_inverse=True)
         inverse = inverse.reshape(-1, 2)
@@ -372,18 +377,19 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         # Broad phase: world axis-aligned boxes of the geoms (from their local boxes).
         g = self._geoms
         rot = data.geom_xmat[g].reshape(-1, 3, 3)
-        centre = data.geom_xpos[g] + np.einsum("gij,gj->gi", rot, self._aabb_c)
-        half = np.einsum("gij,gj->gi", np.abs(rot), self._aabb_h)
-        a, b = self._pa, self._pb
-        gap = np.abs(centre[a] - centre[b]) - half[a] - half[b]
-        near = self._active & (np.max(gap, axis=1) < self.collision_detection_distance)
+        box = np.empty((len(g), 6))
+        box[:, :3] = data.geom_xpos[g] + np.einsum("gij,gj->gi", rot, self._aabb_c)
+        box[:, 3:] = np.einsum("gij,gj->gi", np.abs(rot), self._aabb_h)
+        ba = box.take(self._pa, axis=0)
+        bb = box.take(self._pb, axis=0)
+        gap = np.abs(ba[:, :3] - bb[:, :3]) - ba[:, 3:] - bb[:, 3:]
+        near = self._active & (gap.max(axis=1) < self._detect)
         rows, ub = [], []
         for idx in np.flatnonzero(near):
             g1, g2 = self._pairs[idx]
-            dist = mujoco.mj_geomDistance(
-                model, data, g1, g2, self.collision_detection_distance, self._fromto
-            )
-            if dist >= self.collision_detection_distance - 1e-12:
+            detect = float(self._detect[idx])
+            dist = mujoco.mj_geomDistance(model, data, g1, g2, detect, self._fromto)
+            if dist >= detect - 1e-12:
                 continue
             row = compute_contact_normal_jacobian(
                 model, data, g1, g2, self._fromto, self._normal, self._jac1, self._jac2

@@ -1,0 +1,235 @@
+"""Executor figures: reach accuracy, real-time factor, IK solve time, idle-hold step time.
+
+Run ``python benchmarks/bench_executor.py`` (``--quick`` for a short run). Figures
+and their targets (issue 4):
+
+- reach accuracy over 200 random reachable targets per arm (tool position error at
+  the end of each successful ``move``): median <= 1 mm, p95 <= 2 mm;
+- simulated seconds per wall second for dual-arm reaches with IK every 10 ms (both
+  arms reach out, then home), robot + greenhouse scene: >= 40x; the same on the
+  default plant scene (more bodies and contacts, for information);
+- IK solve time per control period (both arms driven): <= 0.3 ms;
+- per-step time over a long idle hold (MuJoCo slows several times when a still model
+  decays into denormal floats): first vs last tenth of the hold.
+
+The bare loop (physics only, and one mink ``solve_ik`` + physics) is printed as the
+reference the executor's overhead is measured against.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from executor_scenes import robot_only  # noqa: E402
+
+from harvest_bt.scene import default_scene  # noqa: E402
+from primitives.executor import Executor, Reason  # noqa: E402
+from primitives.executor.arm import quat_from_matrix  # noqa: E402
+
+
+def _run(ex: Executor, handles: list, max_steps: int = 4000) -> None:  # noqa: ANN001
+    for _ in range(max_steps):
+        if all(ex.poll(h).done for h in handles):
+            return
+        ex.step()
+
+
+def reach_accuracy(arm: str, n: int, seed: int) -> dict[str, float]:
+    """Errors [mm] of ``n`` successful reaches to random reachable poses of ``arm``."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    rng = np.random.default_rng(seed)
+    side = 0.2 if arm == "left" else -0.2
+    start = {"arm": arm, "action": "move", "target": [0.45, side, 1.0], "approach": [1, 0, 0]}
+    _run(ex, [ex.submit(start)])
+    fk = mujoco.MjData(model)
+    idx = ex.ik.arms[arm]
+    errors: list[float] = []
+    failed: dict[str, int] = {}
+    while len(errors) < n:
+        q = np.clip(ex.q_cmd[arm] + rng.uniform(-0.25, 0.25, 6), idx.lower + 0.1, idx.upper - 0.1)
+        fk.qpos[:] = data.qpos
+        fk.qpos[idx.qadr] = q
+        mujoco.mj_kinematics(model, fk)
+        pos = fk.site_xpos[idx.site].copy()
+        quat = quat_from_matrix(fk.site_xmat[idx.site].reshape(3, 3))
+        lo, hi = ex.profile.arm(arm).workspace_at(0.0)
+        if not (np.all(pos > lo) and np.all(pos < hi)):
+            continue
+        h = ex.submit(
+            {"arm": arm, "action": "move", "target": pos.tolist(), "orientation": quat.tolist()}
+        )
+        _run(ex, [h])
+        r = ex.poll(h)
+        if r.reason is Reason.COLLISION:  # the random pose brushes the torso: not counted
+            failed["collision (skipped)"] = failed.get("collision (skipped)", 0) + 1
+            continue
+        if not r.ok:
+            failed[r.reason.value] = failed.get(r.reason.value, 0) + 1
+            continue
+        errors.append(r.final_error_mm)
+    e = np.asarray(errors)
+    return {
+        "median": float(np.median(e)),
+        "p95": float(np.percentile(e, 95)),
+        "max": float(e.max()),
+        "failed": sum(v for k, v in failed.items() if "skipped" not in k),
+        "skipped": failed.get("collision (skipped)", 0),
+    }
+
+
+def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
+    """Real-time factor and IK time of dual-arm reaches (out and home) on a scene."""
+    if scene == "robot":
+        model, data = robot_only()
+    else:
+        sc = default_scene(0)
+        model, data = sc.model, sc.make_data()
+    ex = Executor(model, data)
+    targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
+    wall = sim = 0.0
+    ik = []
+    for _ in range(repeats):
+        c0, i0, s0 = ex.ik_calls, ex.ik_time_s, ex.sim_time
+        t0 = time.perf_counter()
+        hs = [
+            ex.submit({"arm": a, "action": "move", "target": p, "approach": [1.0, 0.0, 0.0]})
+            for a, p in targets.items()
+        ]
+        _run(ex, hs)
+        _run(ex, [ex.submit({"arm": a, "action": "home"}) for a in targets])
+        wall += time.perf_counter() - t0
+        sim += ex.sim_time - s0
+        ik.append((ex.ik_time_s - i0) / max(ex.ik_calls - c0, 1) * 1e3)
+    return {"rt": sim / wall, "ik_ms": statistics.mean(ik), "sim_s": sim}
+
+
+def bare_loop(steps: int) -> dict[str, float]:
+    """Physics alone, and one mink.solve_ik per control period plus physics (rt factor)."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    n = ex.n_substeps
+    t = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(model, data, nstep=n)
+    physics = steps * ex.control_dt / (time.perf_counter() - t)
+    s = ex.ik.arms["right"].site
+    targets = {
+        a: (
+            data.site_xpos[ex.ik.arms[a].site] + [0.0, 0.0, 0.01],
+            quat_from_matrix(data.site_xmat[ex.ik.arms[a].site].reshape(3, 3)),
+        )
+        for a in ("left", "right")
+    }
+    del s
+    t = time.perf_counter()
+    for _ in range(steps):
+        ex.ik.solve_reference(data.qpos, targets)
+        mujoco.mj_step(model, data, nstep=n)
+    mink_loop = steps * ex.control_dt / (time.perf_counter() - t)
+    t = time.perf_counter()
+    for _ in range(steps):
+        ex.ik.solve(data.qpos, targets)
+        mujoco.mj_step(model, data, nstep=n)
+    fast_loop = steps * ex.control_dt / (time.perf_counter() - t)
+    return {"physics": physics, "mink": mink_loop, "fast": fast_loop}
+
+
+def idle_hold(sim_s: float) -> dict[str, float]:
+    """Per-step time [ms] in the first and last tenth of an idle hold on the default scene."""
+    sc = default_scene(0)
+    data = sc.make_data()
+    ex = Executor(sc.model, data)
+    steps = int(round(sim_s / ex.control_dt))
+    tenth = max(steps // 10, 1)
+    times = []
+    for _ in range(steps):
+        t = time.perf_counter()
+        ex.step()
+        times.append(time.perf_counter() - t)
+    return {
+        "first_ms": 1e3 * statistics.mean(times[:tenth]),
+        "last_ms": 1e3 * statistics.mean(times[-tenth:]),
+        "sim_s": sim_s,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the figures as a table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer targets and repeats")
+    args = parser.parse_args(argv)
+    n = 30 if args.quick else 200
+    rows: list[tuple[str, str, str, str]] = []
+
+    def ok(flag: bool) -> str:
+        return "yes" if flag else "NO"
+
+    for arm, seed in (("left", 7), ("right", 8)):
+        acc = reach_accuracy(arm, n, seed)
+        rows.append(
+            (
+                f"reach error, {arm} arm, {n} targets: median / p95 / max [mm]",
+                f"{acc['median']:.2f} / {acc['p95']:.2f} / {acc['max']:.2f}",
+                "<= 1 / <= 2",
+                ok(acc["median"] <= 1.0 and acc["p95"] <= 2.0),
+            )
+        )
+        rows.append(
+            (
+                f"  {arm}: failed reaches / skipped (collision with the robot's body)",
+                f"{acc['failed']} / {acc['skipped']}",
+                "0 / -",
+                ok(acc["failed"] == 0),
+            )
+        )
+    for scene in ("robot", "default"):
+        sp = dual_arm_speed(scene, 3 if args.quick else 10)
+        rows.append(
+            (
+                f"dual-arm reach, {scene} scene: sim s per wall s (IK at 100 Hz)",
+                f"{sp['rt']:.1f}x",
+                ">= 40x" if scene == "robot" else "-",
+                ok(sp["rt"] >= 40.0) if scene == "robot" else "-",
+            )
+        )
+        rows.append(
+            (
+                f"  IK solve per control period, {scene} scene [ms]",
+                f"{sp['ik_ms']:.3f}",
+                "<= 0.3",
+                ok(sp["ik_ms"] <= 0.3),
+            )
+        )
+    bare = bare_loop(300 if args.quick else 2000)
+    rows.append(("bare loop: physics only (sim s per wall s)", f"{bare['physics']:.1f}x", "-", "-"))
+    rows.append(("bare loop: mink.solve_ik + physics", f"{bare['mink']:.1f}x", "-", "-"))
+    rows.append(("bare loop: executor's reduced QP + physics", f"{bare['fast']:.1f}x", "-", "-"))
+    idle = idle_hold(20.0 if args.quick else 120.0)
+    slow = idle["last_ms"] / idle["first_ms"]
+    rows.append(
+        (
+            f"idle hold {idle['sim_s']:.0f} s, default scene: step ms first / last tenth",
+            f"{idle['first_ms']:.3f} / {idle['last_ms']:.3f} ({slow:.2f}x)",
+            "no slow-down (< 1.5x)",
+            ok(slow < 1.5),
+        )
+    )
+    width = max(len(r[0]) for r in rows)
+    print(f"{'figure':<{width}}  {'measured':>26}  {'target':>22}  met")
+    for name, value, target, met in rows:
+        print(f"{name:<{width}}  {value:>26}  {target:>22}  {met}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
