@@ -80,3 +80,16 @@ def test_ray_gives_the_same_outcomes_as_the_local_pool(local_run, tmp_path):
     assert {r["worker"]["pid"] for r in ray_.values()}.isdisjoint(
         {r["worker"]["pid"] for r in local.values()}
     )
+
+
+def test_ray_address_with_nothing_listening_fails_fast_and_says_why():
+    pytest.importorskip("ray", reason="Ray is not installed: pip install 'harvest-bt[ray]'")
+    import socket
+
+    from harvest_bt.evaluation import EvaluationError, RayBackend
+
+    with socket.socket() as s:  # a port that was just free: nothing listens there
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(EvaluationError, match=rf"--ray-address 127.0.0.1:{port}: cannot connect"):
+        RayBackend(workers=2, address=f"127.0.0.1:{port}")

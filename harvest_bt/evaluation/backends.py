@@ -17,6 +17,7 @@ import contextlib
 import multiprocessing
 import os
 import signal
+import socket
 import threading
 import time
 from collections.abc import Iterator, Sequence
@@ -203,6 +204,8 @@ class RayBackend:
             raise EvaluationError(
                 "backend 'ray' needs Ray: pip install 'harvest-bt[ray]' (or use --backend local)"
             ) from exc
+        if address:
+            _check_reachable(address)
         self.workers = workers
         self.address = address
 
@@ -260,6 +263,29 @@ class RayBackend:
         finally:
             if started:
                 ray.shutdown()
+
+
+def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """Fail fast on a ``host:port`` Ray address that nothing listens on.
+
+    (``ray.init`` itself waits about two minutes before it gives up.) ``auto`` and
+    addresses without a port are left to Ray.
+
+    Raises:
+        EvaluationError: The TCP connection was refused or timed out.
+    """
+    target = address.removeprefix("ray://")
+    host, sep, port = target.rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        return
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise EvaluationError(
+            f"--ray-address {address}: cannot connect ({exc}); start a cluster there "
+            "(ray start --head) or leave --ray-address out to start Ray on this machine"
+        ) from exc
 
 
 def make_backend(name: str, workers: int, ray_address: str | None = None) -> Backend:
