@@ -150,7 +150,7 @@ def test_inline_run_writes_every_report_once_and_the_summary(tmp_path):
     row = next(r for r in summary["rows"] if r["difficulty"] == "hard" and r["method"] == "copick")
     expected = sum(fake_harvested(s) for s in plan if s.key.startswith("hard/copick/"))
     assert row["harvested"] == expected and row["trusses"] == 4
-    assert (tmp_path / "summary.md").read_text().count("| hard | copick |") == 1
+    assert (tmp_path / "summary.md").read_text().count("| hard | copick |") == 2  # 2 tables
 
 
 def test_resume_after_interrupt_runs_only_what_is_missing(tmp_path):
@@ -344,3 +344,30 @@ def test_cli_refuses_bad_options_before_running(tmp_path, capsys, argv, text):
 def test_fake_report_is_a_valid_report():
     spec = make_plan(1, ["hard"], ["copick"])[0]
     Report.model_validate(fake_report(spec))
+
+
+def test_every_exported_name_exists():
+    import harvest_bt.evaluation as ev
+
+    assert len(set(ev.__all__)) == len(ev.__all__)
+    assert [n for n in ev.__all__ if not hasattr(ev, n)] == []
+
+
+def test_reasons_and_time_limit_are_tabled():
+    specs = make_plan(3, ["hard"], ["copick"])
+    records = [fake_episode(s) for s in specs]
+    records[0]["finished"] = False
+    rows = summarise(records)
+    assert rows[0]["episodes_at_time_limit"] == 1
+    failed = sum(not fake_harvested(s) for s in specs)
+    assert rows[0]["reasons"] == ({"collision": failed} if failed else {})
+    md = markdown(
+        {
+            "rows": rows,
+            "settings": EvalSettings().to_json(),
+            "episodes_done": 3,
+            "episodes_planned": 3,
+            "errors": 0,
+        }
+    )
+    assert "| hard | copick | " in md.split("most common reasons")[1]

@@ -76,6 +76,7 @@ class _Group:
 
     def __init__(self) -> None:
         self.episodes: set[str] = set()
+        self.unfinished: set[str] = set()
         self.trusses = 0
         self.harvested = 0
         self.outcomes: Counter[str] = Counter()
@@ -95,6 +96,7 @@ class _Group:
         f1_den = 2 * self.tp + self.fp + self.fn
         return {
             "episodes": len(self.episodes),
+            "episodes_at_time_limit": len(self.unfinished),
             "trusses": self.trusses,
             "harvested": self.harvested,
             "success_rate": round(self.harvested / self.trusses, 4) if self.trusses else None,
@@ -145,6 +147,8 @@ def summarise(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
             g = groups.setdefault((t["difficulty"], method), _Group())
             touched.add((t["difficulty"], method))
             g.episodes.add(rec.get("key", str(id(rec))))
+            if rec.get("finished") is False:
+                g.unfinished.add(rec.get("key", str(id(rec))))
             g.trusses += 1
             g.harvested += t["outcome"] == "harvested"
             g.outcomes[t["outcome"]] += 1
@@ -216,12 +220,23 @@ def markdown(summary: dict[str, Any]) -> str:
             f"| {_fmt(r['cycle_time_s_mean'])} | {_fmt(r['collisions_per_truss'], '.2f')} "
             f"| {_fmt(r['leaf_attempts_mean'], '.2f')} |"
         )
+    lines += [
+        "",
+        "| difficulty | method | outcomes | most common reasons | at time limit |",
+        "|---|---|---|---|---:|",
+    ]
+    for r in summary["rows"]:
+        outcomes = ", ".join(f"{k} {v}" for k, v in r["outcomes"].items())
+        reasons = ", ".join(f"{k} {v}" for k, v in list(r["reasons"].items())[:3]) or "-"
+        lines.append(
+            f"| {r['difficulty']} | {r['method']} | {outcomes} | {reasons} "
+            f"| {r.get('episodes_at_time_limit', 0)} |"
+        )
     s = summary["settings"]
     head = [
         "# harvest-bt evaluation",
         "",
-        f"`{summary['command']}`" if summary.get("command") else "",
-        "",
+        *([f"`{summary['command']}`", ""] if summary.get("command") else []),
         f"{summary['episodes_done']} of {summary['episodes_planned']} planned episodes "
         f"({summary['errors']} errors); perceiver {s['perceiver']}, approach "
         f"{s['approach']}, sim-time limit {s['max_sim_time_s']} s, "
