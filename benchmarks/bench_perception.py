@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 
 from harvest_bt.perception import ColorPerceiver, Observation, PerceptionError  # noqa: E402
 from harvest_bt.perception.oracle import OCCLUDED_RATIO, OraclePerceiver  # noqa: E402
-from harvest_bt.scene import DIFFICULTIES, generate  # noqa: E402
+from harvest_bt.scene import DIFFICULTIES, SceneError, generate  # noqa: E402
 from harvest_bt.scene.plant import LEAF_GROUP  # noqa: E402
 from harvest_bt.scene.sensors import HeadCamera  # noqa: E402
 
@@ -57,7 +57,7 @@ def _match(refs, truth):
     return best
 
 
-def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
+def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0, plants: int = 1) -> dict:
     rows: dict[str, dict] = {}
     for diff in DIFFICULTIES:
         r = {
@@ -78,7 +78,11 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
             "cpu": {},
         }
         for seed in range(first_seed, first_seed + seeds):
-            scene = generate(seed, diff)
+            try:
+                scene = generate(seed, diff, n_plants=plants, plant_spacing=0.2)
+            except SceneError as e:
+                r["errors"].append(f"seed {seed}: no scene ({e})")
+                continue
             model, man = scene.model, scene.manifest
             data = scene.make_data()
             cam = HeadCamera(model, True, np.random.default_rng([seed, 1]))
@@ -101,7 +105,8 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0) -> dict:
 
             found = timed("find_trusses", perceiver.find_trusses, obs)
             for t in man.trusses:
-                if t.ripeness != "ripe":
+                u, v, z = obs.world_to_pixel(np.mean(t.fruit_centres, 0))
+                if t.ripeness != "ripe" or not (0 <= u < 640 and 0 <= v < 480 and z > 0):
                     continue
                 r["trusses"] += 1
                 ref = _match(found.trusses, t)
@@ -261,13 +266,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=50, help="seeds per difficulty (>= 1)")
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--perceiver", choices=["color", "oracle"], default="color")
+    ap.add_argument("--plants", type=int, default=1, help="plants per scene, 0.2 m apart")
     ap.add_argument("--json", help="write the summary here")
     args = ap.parse_args(argv)
     if args.seeds < 1:
         ap.error("--seeds must be >= 1")
     t0 = time.time()
-    s = summarise(run(args.seeds, args.perceiver, args.first_seed))
-    print(f"perceiver {args.perceiver}, {args.seeds} seeds per class, noise on, 640x480")
+    s = summarise(run(args.seeds, args.perceiver, args.first_seed, args.plants))
+    print(
+        f"perceiver {args.perceiver}, {args.seeds} seeds per class, {args.plants} plant(s) per"
+        " scene, noise on, 640x480"
+    )
     print(table(s))
     for diff in DIFFICULTIES:
         r = s[diff]

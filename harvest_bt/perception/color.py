@@ -678,11 +678,15 @@ class ColorPerceiver:
         s = px_per_m(obs, g.depth)
         stem_u = self._stem_u(roi, g, s)
         cut = self._estimate_cut(obs, g, crop)
+        ref_depth = g.depth
         if cut.source == "peduncle_kink":
-            # The peduncle's bend was seen: the region is centred on the estimate.
+            # The peduncle's bend was seen: the region is centred on the estimate, and
+            # a leaf occludes when nearer than the cut point (which may lie behind the
+            # fruit's surface).
             r = c.region_radius_m * s
             cu, cv = cut.pixel
             region = (int(cu - r), int(cv - r), int(cu + r) + 1, int(cv + r) + 1)
+            ref_depth = max(g.depth, obs.world_to_pixel(cut.point)[2])
         else:
             region = self._region(obs, g, stem_u)
         ox, oy = roi.box[0], roi.box[1]
@@ -694,7 +698,7 @@ class ColorPerceiver:
             raise PerceptionError(
                 self.name, question, f"cut-point region {list(region)} is outside the image"
             )
-        front = roi.leaf & roi.valid & (roi.depth < g.depth - c.front_margin_m)
+        front = roi.leaf & roi.valid & (roi.depth < ref_depth - c.front_margin_m)
         rf = front[v0:v1, u0:u1]
         ratio = float(rf.mean())
         labels, blobs = components(front, c.min_leaf_px)
