@@ -371,3 +371,13 @@ def test_reasons_and_time_limit_are_tabled():
         }
     )
     assert "| hard | copick | " in md.split("most common reasons")[1]
+
+
+def test_vlm_without_an_endpoint_is_refused_before_running(tmp_path, capsys, monkeypatch):
+    from harvest_bt.perception import vlm_client
+
+    monkeypatch.delenv(vlm_client.ENV_URL, raising=False)
+    monkeypatch.delenv(vlm_client.ENV_MODEL, raising=False)
+    code = main(["eval", "--out", str(tmp_path), "--perceiver", "vlm", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--perceiver vlm" in err and vlm_client.ENV_URL in err, err

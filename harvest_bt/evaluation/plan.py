@@ -127,7 +127,8 @@ def check_settings(settings: EvalSettings, methods: list[str]) -> None:
 
     Raises:
         EvaluationError: The first invalid option (perceiver, tree, approach, attempts),
-            with the episode module's message (which lists the valid choices).
+            with the episode module's message (which lists the valid choices), or the
+            VLM perceiver without a configured endpoint.
     """
     from harvest_bt.episode import EpisodeConfig
     from primitives.exceptions import HarvestBTError
@@ -146,6 +147,14 @@ def check_settings(settings: EvalSettings, methods: list[str]) -> None:
             )
         except HarvestBTError as exc:
             raise EvaluationError(f"method {name!r}: {exc}") from exc
+        if m.perceiver_for(settings.perceiver) == "vlm":
+            # Every episode would fail the same way: say so once, before anything runs.
+            from harvest_bt.perception.vlm_client import VLMConfig
+
+            try:
+                VLMConfig.from_env()
+            except HarvestBTError as exc:
+                raise EvaluationError(f"method {name!r}, --perceiver vlm: {exc}") from exc
 
 
 def make_plan(
