@@ -13,7 +13,8 @@ and their targets (issue 4):
   decays into denormal floats): first vs last tenth of the hold.
 
 The bare loop (physics only, and one mink ``solve_ik`` + physics) is printed as the
-reference the executor's overhead is measured against.
+reference the executor's overhead is measured against. Wall-clock figures depend on
+what else runs on the machine; the per-CPU-second figure of the same run does less.
 """
 
 from __future__ import annotations
@@ -96,11 +97,12 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
         model, data = sc.model, sc.make_data()
     ex = Executor(model, data)
     targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
-    wall = sim = 0.0
-    ik = []
+    wall = sim = cpu = 0.0
+    ik, ik_cpu = [], []
     for _ in range(repeats):
-        c0, i0, s0 = ex.ik_calls, ex.ik_time_s, ex.sim_time
+        c0, i0, s0, k0 = ex.ik_calls, ex.ik_time_s, ex.sim_time, ex.ik_cpu_s
         t0 = time.perf_counter()
+        p0 = time.process_time()
         hs = [
             ex.submit({"arm": a, "action": "move", "target": p, "approach": [1.0, 0.0, 0.0]})
             for a, p in targets.items()
@@ -108,9 +110,17 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
         _run(ex, hs)
         _run(ex, [ex.submit({"arm": a, "action": "home"}) for a in targets])
         wall += time.perf_counter() - t0
+        cpu += time.process_time() - p0
         sim += ex.sim_time - s0
         ik.append((ex.ik_time_s - i0) / max(ex.ik_calls - c0, 1) * 1e3)
-    return {"rt": sim / wall, "ik_ms": statistics.mean(ik), "sim_s": sim}
+        ik_cpu.append((ex.ik_cpu_s - k0) / max(ex.ik_calls - c0, 1) * 1e3)
+    return {
+        "rt": sim / wall,
+        "rt_cpu": sim / cpu,
+        "ik_ms": statistics.mean(ik),
+        "ik_cpu_ms": statistics.mean(ik_cpu),
+        "sim_s": sim,
+    }
 
 
 def bare_loop(steps: int) -> dict[str, float]:
@@ -204,8 +214,16 @@ def main(argv: list[str] | None = None) -> int:
         )
         rows.append(
             (
-                f"  IK solve per control period, {scene} scene [ms]",
-                f"{sp['ik_ms']:.3f}",
+                f"  same, sim s per CPU s of this process ({scene} scene)",
+                f"{sp['rt_cpu']:.1f}x",
+                "-",
+                "-",
+            )
+        )
+        rows.append(
+            (
+                f"  IK solve per control period, {scene} scene: wall / CPU [ms]",
+                f"{sp['ik_ms']:.3f} / {sp['ik_cpu_ms']:.3f}",
                 "<= 0.3",
                 ok(sp["ik_ms"] <= 0.3),
             )

@@ -33,6 +33,7 @@ from primitives.executor.holds import HoldManager
 from primitives.executor.ik import ARMS, MIN_DISTANCE_M, DualArmIK
 from primitives.executor.result import CONTACT_KINDS, Reason, Result, Status
 from primitives.executor.trajectory import SpeedProfile
+from primitives.executor.trajectory import vector_norm as _norm
 from primitives.executor.world import WorldIndex
 from primitives.issues import Issue
 from primitives.profile import RobotProfile
@@ -188,7 +189,8 @@ class Executor:
         self.base_goal = 0.0  # rail goal of the last move_base [m]
         self._rail_v = model.jnt_dofadr[model.joint("base/rail").id]
         self._next_id = 0
-        self.ik_time_s = 0.0
+        self.ik_time_s = 0.0  # wall time spent in IK solves [s]
+        self.ik_cpu_s = 0.0  # CPU time of this process spent in IK solves [s]
         self.ik_calls = 0
         mujoco.mj_forward(model, data)
 
@@ -587,10 +589,11 @@ class Executor:
             q = self.data.qpos.copy()
             for arm in ARMS:
                 q[self.ik.arms[arm].qadr] = self.q_cmd[arm]
-            q[self._lim_adr] = np.clip(q[self._lim_adr], self._lim_lo, self._lim_hi)
-            t0 = time.perf_counter()
+            q[self._lim_adr] = np.minimum(np.maximum(q[self._lim_adr], self._lim_lo), self._lim_hi)
+            t0, c0 = time.perf_counter(), time.process_time()
             v = self.ik.solve(q, targets, steps)
             self.ik_time_s += time.perf_counter() - t0
+            self.ik_cpu_s += time.process_time() - c0
             self.ik_calls += 1
         for arm in ARMS:
             idx = self.ik.arms[arm]
@@ -600,12 +603,13 @@ class Executor:
                 qd = np.zeros(6)
             self.v_cmd[arm] = qd
             if arm in targets or arm in steps:
-                q_new = np.clip(self.q_cmd[arm] + qd * dt, idx.lower, idx.upper)
+                q_new = np.minimum(np.maximum(self.q_cmd[arm] + qd * dt, idx.lower), idx.upper)
                 self.q_cmd[arm] = q_new
                 # Velocity lead: a position servo trails a joint moving at qd by
                 # lead * qd; commanding that much ahead makes the joint track q_new.
-                self.data.ctrl[idx.actuators] = np.clip(
-                    q_new + self._lead[arm] * qd, self._ctrl_lo[arm], self._ctrl_hi[arm]
+                self.data.ctrl[idx.actuators] = np.minimum(
+                    np.maximum(q_new + self._lead[arm] * qd, self._ctrl_lo[arm]),
+                    self._ctrl_hi[arm],
                 )
             elif self.v_cmd_prev_moving[arm]:
                 self.data.ctrl[idx.actuators] = self.q_cmd[arm]
@@ -619,7 +623,7 @@ class Executor:
                 continue
             tcp = self.data.site_xpos[self.ik.arms[arm].site]
             if run.last_tcp is not None:
-                run.path += float(np.linalg.norm(tcp - run.last_tcp))
+                run.path += _norm(tcp - run.last_tcp)
             run.last_tcp = tcp.copy()
             for ev in events:
                 if ev.arm is None or ev.arm == arm:

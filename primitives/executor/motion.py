@@ -24,6 +24,7 @@ import numpy as np
 
 from primitives.executor.result import Reason
 from primitives.executor.trajectory import CartesianPlan, quat_angle
+from primitives.executor.trajectory import vector_norm as _norm
 
 #: A reach succeeds within this distance of the target [m].
 POSITION_TOLERANCE_M: float = 0.002
@@ -125,13 +126,9 @@ class Reach:
         """
         goal_p, goal_q = self.target
         err_vec = goal_p - tool_pos
-        err = float(np.linalg.norm(err_vec))
+        err = _norm(err_vec)
         ang = float(np.degrees(quat_angle(goal_q, tool_quat)))
-        speed = (
-            0.0
-            if self._last_pos is None
-            else float(np.linalg.norm(tool_pos - self._last_pos)) / self.dt
-        )
+        speed = 0.0 if self._last_pos is None else _norm(tool_pos - self._last_pos) / self.dt
         self._last_pos = tool_pos.copy()
         ang_ok = (not self.check_orientation) or ang <= ORIENTATION_TOLERANCE_DEG
         ang_tight = (not self.check_orientation) or ang <= SETTLED_ORIENTATION_DEG
@@ -140,7 +137,7 @@ class Reach:
             return ReachStatus(False, Reason.OK, err, ang)
         # Plan over: settle. Integral correction of the steady offset.
         self.bias = self.bias + BIAS_GAIN * err_vec
-        n = float(np.linalg.norm(self.bias))
+        n = _norm(self.bias)
         if n > BIAS_LIMIT_M:
             self.bias *= BIAS_LIMIT_M / n
         self._errors.append(err)

@@ -15,6 +15,7 @@ Quaternions are ``(w, x, y, z)``, positions in [m], times in [s].
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,10 +54,15 @@ def min_jerk(tau: float) -> float:
     return t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
 
 
+def vector_norm(v: np.ndarray) -> float:
+    """Euclidean norm of a short vector (cheaper than ``np.linalg.norm`` per call)."""
+    return math.sqrt(float(np.dot(v, v)))
+
+
 def normalize_quat(q: np.ndarray) -> np.ndarray:
     """Unit quaternion ``(w, x, y, z)`` with ``w >= 0``."""
     q = np.asarray(q, dtype=float)
-    n = float(np.linalg.norm(q))
+    n = math.sqrt(float(q @ q))
     if not np.isfinite(n) or n < 1e-12:
         raise TrajectoryError(f"quaternion {q.tolist()} has no direction")
     q = q / n
@@ -77,7 +83,7 @@ def slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
         d = -d
     if d > 0.9995:
         q = q0 + s * (q1 - q0)
-        return q / np.linalg.norm(q)
+        return q / math.sqrt(float(q @ q))
     theta = np.arccos(d)
     sin_t = np.sin(theta)
     return (np.sin((1.0 - s) * theta) * q0 + np.sin(s * theta) * q1) / sin_t
