@@ -198,6 +198,12 @@ def _fmt(value: Any, spec: str = ".1f") -> str:
     return "n/a" if value is None else format(value, spec)
 
 
+def _code_text(code: dict[str, Any] | None) -> str:
+    if not code or "commit" not in code:
+        return "."
+    return f"; code {code['commit'][:10]}{' (+ uncommitted changes)' if code['dirty'] else ''}."
+
+
 def markdown(summary: dict[str, Any]) -> str:
     """The summary table (Markdown), with the run's command line and settings."""
     lines = [
@@ -240,7 +246,8 @@ def markdown(summary: dict[str, Any]) -> str:
         f"{summary['episodes_done']} of {summary['episodes_planned']} planned episodes "
         f"({summary['errors']} errors); perceiver {s['perceiver']}, approach "
         f"{s['approach']}, sim-time limit {s['max_sim_time_s']} s, "
-        f"{s['max_leaf_attempts']} leaf attempts, noise {'on' if s['noise'] else 'off'}.",
+        f"{s['max_leaf_attempts']} leaf attempts, noise {'on' if s['noise'] else 'off'}"
+        + _code_text(summary.get("code")),
         "n = ripe trusses. Cut error: mean over trusses with a cut point sent. "
         "Latency: perceiver answer, mean. Cycle: harvested trusses, simulated time. "
         "Occl. F1: first occlusion answer per truss vs ground truth (n/a: no occluded "
@@ -248,6 +255,33 @@ def markdown(summary: dict[str, Any]) -> str:
         "",
     ]
     return "\n".join([*head, *lines]) + "\n"
+
+
+def code_version() -> dict[str, Any]:
+    """The harvest-bt version and, in a git checkout, the commit and whether it is dirty."""
+    import subprocess
+
+    from primitives._version import __version__
+
+    here = Path(__file__).resolve().parent
+    info: dict[str, Any] = {"version": __version__}
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5
+        )
+        status = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return info
+    if commit.returncode == 0:
+        info["commit"] = commit.stdout.strip()
+        info["dirty"] = bool(status.stdout.strip())
+    return info
 
 
 def build_summary(
@@ -266,6 +300,7 @@ def build_summary(
         "episodes_done": len(records),
         "errors": errors,
         "occluded_ratio_threshold": OCCLUDED_RATIO,
+        "code": code_version(),
         **(extra or {}),
         "rows": summarise(records),
     }
