@@ -103,3 +103,12 @@ def fake_failing_episode(spec: EpisodeSpec) -> dict[str, Any]:
     if spec.seed == 1:
         raise RuntimeError(f"fake failure in {spec.key}")
     return fake_episode(spec)
+
+
+def fake_env_episode(spec: EpisodeSpec) -> dict[str, Any]:
+    """Instant fake episode that reports the worker's environment."""
+    record = fake_episode(spec)
+    record["env"] = {
+        k: os.environ.get(k) for k in ("MUJOCO_GL", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+    }
+    return record

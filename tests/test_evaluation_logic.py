@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 
 import cv2
 import jsonschema
@@ -381,3 +382,26 @@ def test_vlm_without_an_endpoint_is_refused_before_running(tmp_path, capsys, mon
     code = main(["eval", "--out", str(tmp_path), "--perceiver", "vlm", "--no-progress"])
     err = capsys.readouterr().err
     assert code == 2 and "--perceiver vlm" in err and vlm_client.ENV_URL in err, err
+
+
+@pytest.mark.parametrize("start_method", ["spawn", "forkserver"])
+def test_pool_workers_start_with_egl_and_one_thread(tmp_path, start_method, monkeypatch):
+    from evaluation_fakes import fake_env_episode
+
+    from harvest_bt.evaluation import LocalBackend
+
+    monkeypatch.delenv("MUJOCO_GL", raising=False)
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    plan = make_plan(3, ["easy", "hard"], ["copick"])
+    outs = list(LocalBackend(2, start_method).run(fake_env_episode, plan))
+    assert sorted(o.key for o in outs) == sorted(s.key for s in plan)
+    for o in outs:
+        assert o.ok, o.error
+        assert o.record["env"] == {
+            "MUJOCO_GL": "egl",
+            "OMP_NUM_THREADS": "1",
+            "OPENBLAS_NUM_THREADS": "1",
+        }
+    assert len({o.record["worker"]["pid"] for o in outs}) <= 2
+    # the parent's environment is restored afterwards
+    assert "MUJOCO_GL" not in os.environ and "OMP_NUM_THREADS" not in os.environ
