@@ -102,6 +102,10 @@ class ColorConfig:
         stem_reach_m: The truss's stem passes within this of its top fruit in [m].
         stem_min_share: Brown components smaller than this share of the largest are
             not stems (shaded fruit edges, specks).
+        stem_strand_tol_m: A stem farther than this from where the truss's rachis leads
+            is not its own in [m].
+        strand_extension_m: The rachis line is continued this far above its top to
+            place the cut-point region when the stem is not seen in [m].
         rachis_min_m: A strand this long (image box diagonal) counts as a rachis [m].
         rachis_line_tol_m: Strand pieces this close to each other's line are one
             rachis in [m].
@@ -145,6 +149,8 @@ class ColorConfig:
     kink_min_bend: float = 0.12
     stem_reach_m: float = 0.12
     stem_min_share: float = 0.25
+    stem_strand_tol_m: float = 0.06
+    strand_extension_m: float = 0.02
     rachis_min_m: float = 0.07
     rachis_line_tol_m: float = 0.015
     rachis_join_m: float = 0.03
@@ -689,6 +695,20 @@ class ColorPerceiver:
             ref_depth = max(g.depth, obs.world_to_pixel(cut.point)[2])
         else:
             region = self._region(obs, g, stem_u)
+            ext = self._strand_extension(cut.strand, roi, s)
+            if ext is not None and (
+                stem_u is None or abs(stem_u - ext[0]) > c.stem_strand_tol_m * s
+            ):
+                # The stem seen is not where the truss's own rachis leads (a neighbour's,
+                # the own one hidden): the region goes where the rachis leads.
+                r = c.region_radius_m * s
+                region = (
+                    int(ext[0] - r),
+                    int(ext[1] - r),
+                    int(ext[0] + r) + 1,
+                    int(ext[1] + r) + 1,
+                )
+                stem_u = None
         ox, oy = roi.box[0], roi.box[1]
         h, w = roi.leaf.shape
         region = _clip(region, ox + w, oy + h)
@@ -851,6 +871,24 @@ class ColorPerceiver:
         if st is None:
             return None
         return obs.pixel_to_world(st[1], st[2], st[3] + self.config.stem_radius_m)[:2]
+
+    def _strand_extension(
+        self, strand: NDArray[np.bool_] | None, roi: _Roi, s: float
+    ) -> tuple[float, float] | None:
+        """Where the strand leads above its top: its image line continued upwards."""
+        c = self.config
+        if strand is None or int(strand.sum()) < 2 * c.min_peduncle_px:
+            return None
+        vv, uu = np.nonzero(strand)
+        pts = np.stack([uu, vv], 1).astype(float)
+        ctr = pts.mean(0)
+        _, sv, vt = np.linalg.svd(pts - ctr, full_matrices=False)
+        if sv[1] > 0.3 * sv[0]:
+            return None
+        d = vt[0] if vt[0][1] < 0 else -vt[0]  # upwards in the image
+        top = pts[np.argmax((pts - ctr) @ d)]
+        e = top + d * c.strand_extension_m * s
+        return float(e[0] + roi.box[0]), float(e[1] + roi.box[1])
 
     def _kink(
         self, pts: NDArray[np.float64], stem: NDArray[np.float64]
