@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -161,6 +162,14 @@ def decode_json(data: bytes, source: str = "<data>") -> Any:
         ) from None
     except RecursionError:
         raise _fail(source, f"nested more than {MAX_DEPTH} arrays/objects deep") from None
+    except ValueError:  # an integer literal longer than Python's digit limit
+        limit = sys.get_int_max_str_digits()
+        long = re.search(rf"\d{{{limit + 1},}}", text)
+        where = "line {} column {}: ".format(*_line_col(text, long.start())) if long else ""
+        n = len(long.group()) if long else 0
+        raise _fail(
+            source, f"{where}invalid JSON: a number with {n} digits (at most {limit} are read)"
+        ) from None
     if isinstance(value, dict | list):
         _scan(value, source)
     return value
