@@ -406,6 +406,10 @@ class _SemanticChecker:
             self.last[p.arm] = None
         if p.action == "home":
             self.last[p.arm] = None
+        if p.action == "cut_and_grip" and p.arm != "left":
+            self.issues.append(
+                Issue(_join(base, "arm"), "cut_and_grip needs the cutter-gripper: arm 'left'")
+            )
         width = getattr(p, "grip_width", None)
         g_lo, g_hi = arm.grip_range
         if width is not None and not g_lo <= width <= g_hi:
