@@ -17,9 +17,10 @@ from typing import Any
 _DESCRIPTION = """\
 Perform a JSON command file on a scene with the MuJoCo + mink executor.
 
-The file is validated first (schema and robot limits): when it is invalid, nothing
-moves, the problems are printed as 'FILE: json/path: reason' lines and the exit code
-is that of 'harvest-bt validate' (1 invalid, 2 unreadable). Primitives run in file
+The file is validated first (schema and robot limits, then no target inside a
+rigid part of the scene or the robot's body): when it is invalid, nothing moves,
+the problems are printed as 'FILE: json/path: reason' lines and the exit code is
+that of 'harvest-bt validate' (1 invalid, 2 unreadable). Primitives run in file
 order; the first failure ends the run.
 
 Exit codes: 0 every primitive succeeded; 1 / 2 invalid / unreadable file (nothing
@@ -123,6 +124,13 @@ def run(args: argparse.Namespace) -> int:
 
     data = scene.make_data()
     ex = Executor(scene.model, data, profile=profile)
+    from primitives.keepout import keepout_issues_for_file
+
+    inside = keepout_issues_for_file(Path(args.file), command_file, scene.model, data)
+    if inside:  # a target inside a stem, the bin or the robot: nothing moves
+        for issue in inside:
+            print(f"{args.file}: {issue}", file=sys.stderr)
+        return 1
     recorder = Recorder.create(application_id="harvest-bt-execute", rrd=args.rrd)
     recorder.log_model(scene.model, data)
     wall0 = time.perf_counter()
