@@ -25,7 +25,8 @@ order; the first failure ends the run.
 
 Exit codes: 0 every primitive succeeded; 1 / 2 invalid / unreadable file (nothing
 moved); 3 a primitive failed (the report says which and why); 4 the scene cannot be
-loaded.
+loaded; 130 / 143 stopped by SIGINT / SIGTERM (the arm decelerated and holds, the
+recording and the report, marked "interrupted", were written).
 """
 
 #: Exit code when a primitive failed.
@@ -102,7 +103,20 @@ def _truss_reports(scene: Any, ex: Any) -> list[dict[str, Any]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Validate, then perform the file; returns the exit code."""
+    """Validate, then perform the file; returns the exit code.
+
+    SIGINT/SIGTERM stop it cleanly (:mod:`harvest_bt.signals`): the running primitive
+    is cancelled, the arms settle, the recording and the report (``interrupted``) are
+    written; exit 130 / 143.
+    """
+    from harvest_bt.signals import GracefulStop
+
+    with GracefulStop() as stop:
+        return _perform(args, stop)
+
+
+def _perform(args: argparse.Namespace, stop: Any) -> int:
+    """Validate, then perform the file until done or ``stop.requested``."""
     from primitives.exceptions import CommandFileError
     from primitives.executor import Executor
     from primitives.profile import RobotProfile
@@ -139,11 +153,15 @@ def run(args: argparse.Namespace) -> int:
     failed = False
     collisions = {"arm_arm": 0, "arm_plant": 0, "arm_fruit": 0}
     for p in command_file.primitives:
+        if stop.requested:
+            break
         recorder.set_time(tick=tick, sim_time=ex.sim_time)
         recorder.log_primitive(p.arm, p)
         sent_tick = tick
         handle = ex.submit(p)
         while not ex.poll(handle).done:
+            if stop.requested:
+                ex.cancel(handle)  # decelerates and holds
             ex.step()
             tick += 1
             recorder.set_time(tick=tick, sim_time=ex.sim_time)
@@ -177,6 +195,7 @@ def run(args: argparse.Namespace) -> int:
         if not result.ok:
             failed = True
             break
+    stop.settle(ex, on_step=lambda: recorder.log_body_poses(scene.model, data))
     recorder.log_body_poses(scene.model, data, force=True)
     trusses = _truss_reports(scene, ex)
     report = {
@@ -199,9 +218,12 @@ def run(args: argparse.Namespace) -> int:
             "performed": len(rows),
         },
     }
+    stop.mark(report)
     recorder.log_report(report)
     recorder.close()
     if args.report is not None:
         args.report.parent.mkdir(parents=True, exist_ok=True)
         args.report.write_text(json.dumps(report, indent=1) + "\n")
+    if stop.requested:
+        return stop.exit_code
     return EXIT_PRIMITIVE_FAILED if failed else 0
