@@ -420,3 +420,34 @@ def test_cut_far_from_the_peduncle_is_blocked():
     r = _run(ex, h)
     assert r.reason is Reason.CUT_BLOCKED, r
     assert data.eq_active[model.equality("plant0/truss0/peduncle_weld").id]
+
+
+@pytest.mark.parametrize("index", range(6))
+def test_front_approach_cuts_the_default_scenes_trusses(index):
+    """Base centred on the cut point for the cutter, approach +x, blades across the axis.
+
+    Every truss of the default scene is cut and held, or the cut is refused because a
+    leaf lies between the blades (its occluding leaf must be lifted first).
+    """
+    scene, ex = _default_scene_executor()
+    t = scene.manifest.trusses[index]
+    cut = [round(float(c), 3) for c in t.cut_point]
+    r = _run(ex, ex.submit({"arm": "left", "action": "move_base", "target": cut}))
+    assert r.ok, r
+    r = _run(
+        ex,
+        ex.submit(
+            {
+                "arm": "left",
+                "action": "cut_and_grip",
+                "target": cut,
+                "approach": [1.0, 0.0, 0.0],
+                "cut_axis": [float(c) for c in t.cut_axis],
+            }
+        ),
+    )
+    if r.reason is Reason.CUT_BLOCKED:
+        assert "leaf" in r.detail and "between the blades" in r.detail, r
+    else:
+        assert r.ok and r.held == t.id, r
+        assert r.contacts["arm_arm"] == 0

@@ -79,8 +79,17 @@ LEAF_OVERSTRETCH_RAD: float = 0.05
 WELD_STRETCH_M: float = 0.02
 
 
-def _reach_failed(status: Any) -> Outcome | None:
+def _reach_failed(status: Any, gate_tolerance: float = 0.0) -> Outcome | None:
+    """The outcome of a failed reach, or None to go on.
+
+    A grasp or cut whose reach was held back (``collision``, ``ik_stalled``) within
+    its gate's tolerance of the target goes on: the gate then judges, from where the
+    tool really is, whether it holds or cuts.
+    """
     if status.reason is Reason.OK:
+        return None
+    held_back = status.reason in (Reason.COLLISION, Reason.IK_STALLED)
+    if held_back and status.position_error_m <= gate_tolerance:
         return None
     return status.reason, (
         f"reach ended {status.position_error_m * 1000:.1f} mm from the target "
@@ -172,7 +181,7 @@ def run_grasp(ctx: ArmContext, p: Any) -> Action:
     quat, approach = _target_quat(ctx, p)
     target = ctx.world_point(p.target, p.frame)
     status = yield from ctx.reach_to(target, quat, p.speed, approach)
-    failed = _reach_failed(status)
+    failed = _reach_failed(status, GRASP_TOLERANCE_M)
     if failed:
         return failed
     yield from _close_tool(ctx, actuator, p.grip_width)
@@ -281,7 +290,7 @@ def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
     quat, approach = _target_quat(ctx, p)
     target = ctx.world_point(p.target, p.frame)
     status = yield from ctx.reach_to(target, quat, p.speed, approach)
-    failed = _reach_failed(status)
+    failed = _reach_failed(status, CUT_TOLERANCE_M)
     if failed:
         return failed
     tcp, _ = ctx.tool_pose()

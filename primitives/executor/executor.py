@@ -230,8 +230,9 @@ class Executor:
         """
         p = parse_primitive(primitive)
         issues = check_semantics([p], self.profile, self.rail_position(), paths=[""])
-        if p.action == "cut_and_grip" and p.arm != "left":
-            issues.append(Issue("arm", "cut_and_grip needs the cutter-gripper: arm 'left'"))
+        cutter = Issue("arm", "cut_and_grip needs the cutter-gripper: arm 'left'")
+        if p.action == "cut_and_grip" and p.arm != "left" and cutter not in issues:
+            issues.append(cutter)
         if issues:
             raise InvalidPrimitiveError(issues)
         arm = p.arm
