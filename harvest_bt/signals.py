@@ -67,6 +67,10 @@ class GracefulStop:
         return self
 
     def __exit__(self, *exc: object) -> None:
+        self.release()
+
+    def release(self) -> None:
+        """Restore the previous handlers now (idempotent); e.g. before serving until Ctrl-C."""
         for s, handler in self._previous.items():
             signal.signal(s, handler)
         self._previous.clear()

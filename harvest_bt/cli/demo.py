@@ -75,7 +75,20 @@ def summary(report: Any) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the episode; exit 0 when it finished, 1 when it hit the time limit, 2 on error."""
+    """Run the episode; exit 0 when it finished, 1 when it hit the time limit, 2 on error.
+
+    SIGINT/SIGTERM stop it cleanly (:mod:`harvest_bt.signals`): primitives cancelled,
+    arms settled, recording closed, report so far written with ``interrupted``;
+    exit 130 / 143.
+    """
+    from harvest_bt.signals import GracefulStop
+
+    with GracefulStop() as stop:
+        return _run(args, stop)
+
+
+def _run(args: argparse.Namespace, stop: Any) -> int:
+    """Run the episode until the row is done, the time limit or ``stop.requested``."""
     try:
         config = EpisodeConfig(
             seed=args.seed,
@@ -95,7 +108,10 @@ def run(args: argparse.Namespace) -> int:
             application_id="harvest-bt demo", rrd=rrd, spawn=args.spawn, serve_web=args.serve_web
         )
         try:
-            result = run_episode(world, config, recorder=recorder)
+            result = run_episode(
+                world, config, recorder=recorder, on_tick=stop.episode_hook(config)
+            )
+            stop.settle(world.executor)
         finally:
             if not args.serve_web:
                 recorder.close(serve_for_s=0.0)
@@ -105,6 +121,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"harvest-bt demo: {exc}", file=sys.stderr)
         return 2
     report = result.report
+    if stop.requested:
+        report = type(report).model_validate(stop.mark(report.to_json()))
     label = (
         " (oracle: upper bound)"
         if getattr(world, "manifest", None) and args.perceiver == "oracle"
@@ -119,6 +137,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"report: {path}")
     if rrd:
         print(f"recording: {rrd} (open with: rerun {rrd})")
-    if args.serve_web:
+    if args.serve_web and not stop.requested:
+        stop.release()  # Ctrl-C ends the serving, as before
         recorder.close(serve_for_s=None)  # serves the web viewer until Ctrl-C
+    if stop.requested:
+        return stop.exit_code
     return 0 if result.finished else 1
