@@ -62,8 +62,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the evaluation.
 
     Returns:
-        0 when every episode has a report, 1 if some failed, 130 if interrupted, 2 on
-        bad options.
+        0 when every episode has a report, 1 if some failed, 130 if interrupted (SIGINT
+        or SIGTERM), 2 on bad options.
     """
     from harvest_bt.evaluation import (
         EvalSettings,
@@ -93,9 +93,12 @@ def run(args: argparse.Namespace) -> int:
         if args.backend == "local":
             backend.start_method = args.start_method  # type: ignore[attr-defined]
         command = "harvest-bt eval " + " ".join(shlex.quote(a) for a in sys.argv[2:])
-        result = run_evaluation(
-            plan, args.out, backend, progress=not args.no_progress, command=command
-        )
+        from harvest_bt.signals import terminate_as_interrupt
+
+        with terminate_as_interrupt():  # SIGTERM stops like Ctrl-C: summary written, resumable
+            result = run_evaluation(
+                plan, args.out, backend, progress=not args.no_progress, command=command
+            )
     except HarvestBTError as exc:
         print(f"harvest-bt eval: {exc}", file=sys.stderr)
         return 2
