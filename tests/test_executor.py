@@ -10,7 +10,7 @@ from executor_scenes import plant_scene, robot_only, truss
 
 from primitives.exceptions import InvalidPrimitiveError
 from primitives.executor import ArmBusyError, Executor, Reason, Status
-from primitives.executor.actions import GRASP_TOLERANCE_M
+from primitives.executor.actions import GRASP_TOLERANCE_M, GRIP_WIDTH_TOLERANCE_M
 from primitives.executor.arm import quat_from_matrix
 
 
@@ -451,3 +451,48 @@ def test_front_approach_cuts_the_default_scenes_trusses(index):
     else:
         assert r.ok and r.held == t.id, r
         assert r.contacts["arm_arm"] == 0
+
+
+def test_tilted_leaf_pinched_near_its_tip_is_clamped_and_lifted():
+    """plant0/leaf1 slopes 34 deg; a horizontal approach along its midrib, 3 cm in from
+    the tip: the pads stop wider than asked but both touch the leaf, so it is held."""
+    scene, ex = _default_scene_executor()
+    leaf = next(lf for lf in scene.manifest.leaves if lf.id == "plant0/leaf1")
+    base, tip = np.asarray(leaf.base), np.asarray(leaf.tip)
+    mid = (base - tip) / np.linalg.norm(base - tip)
+    grasp = np.round(tip + 0.03 * mid, 3)
+    approach = np.array([mid[0], mid[1], 0.0]) / np.linalg.norm(mid[:2])
+    assert _run(ex, ex.submit({"arm": "right", "action": "move_base", "target": grasp.tolist()})).ok
+    r = _run(
+        ex,
+        ex.submit(
+            {
+                "arm": "right",
+                "action": "grasp",
+                "target": grasp.tolist(),
+                "grip_width": 0.005,
+                "approach": np.round(approach, 3).tolist(),
+            }
+        ),
+    )
+    assert r.ok and r.held == "plant0/leaf1", r
+    width = ex.data.actuator_length[ex.model.actuator("right/grip").id]
+    assert width > 0.005 + GRIP_WIDTH_TOLERANCE_M  # stopped on the leaf, not closed
+    hinge = ex.model.joint("plant0/leaf1/hinge")
+    q0 = float(ex.data.qpos[hinge.qposadr[0]])
+    # Lift along the leaf's arc about its hinge (a straight pull up would fight it).
+    anchor, axis = ex.data.xanchor[hinge.id].copy(), ex.data.xaxis[hinge.id].copy()
+    tcp = ex.data.site_xpos[ex.ik.arms["right"].site].copy()
+    arm_ = tcp - anchor
+    ends = []
+    for a in (0.35, -0.35):
+        ends.append(
+            anchor
+            + arm_ * np.cos(a)
+            + np.cross(axis, arm_) * np.sin(a)
+            + axis * (axis @ arm_) * (1 - np.cos(a))
+        )
+    up = max(ends, key=lambda e: e[2])
+    r = _run(ex, ex.submit({"arm": "right", "action": "lift", "target": np.round(up, 3).tolist()}))
+    assert r.ok, r
+    assert abs(float(ex.data.qpos[hinge.qposadr[0]]) - q0) > 0.25  # it turned on the hinge

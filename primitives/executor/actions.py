@@ -171,7 +171,8 @@ def run_grasp(ctx: ArmContext, p: Any) -> Action:
 
     The hold needs the pinch point (``{arm}/tcp``) within :data:`GRASP_TOLERANCE_M`
     of a holdable body's surface and the fingers closed to within
-    :data:`GRIP_WIDTH_TOLERANCE_M` of ``grip_width``; otherwise ``missed``.
+    :data:`GRIP_WIDTH_TOLERANCE_M` of ``grip_width``, or stopped wider than it with
+    every finger touching that body (clamped on it); otherwise ``missed``.
     """
     ex = ctx.ex
     actuator = GRIP_ACTUATOR[ctx.arm]
@@ -197,13 +198,33 @@ def run_grasp(ctx: ArmContext, p: Any) -> Action:
             f"pinch point {best_d * 1000:.1f} mm from the nearest holdable body "
             f"(tolerance {GRASP_TOLERANCE_M * 1000:.0f} mm)"
         )
-    if abs(width - p.grip_width) > GRIP_WIDTH_TOLERANCE_M:
+    closed = abs(width - p.grip_width) <= GRIP_WIDTH_TOLERANCE_M
+    clamped = width > p.grip_width and _fingers_touch(ctx, best)
+    if not (closed or clamped):
         return Reason.MISSED, (
-            f"fingers stopped at {width * 1000:.1f} mm, asked {p.grip_width * 1000:.1f} mm"
+            f"fingers stopped at {width * 1000:.1f} mm, asked {p.grip_width * 1000:.1f} mm, "
+            "and do not both touch the body"
         )
     ex.holds.attach(ctx.arm, best, tcp)
     ex.contacts.set_ignored(ctx.arm, [best])
     return Reason.OK, ""
+
+
+def _fingers_touch(ctx: ArmContext, body: int) -> bool:
+    """Whether every finger of the arm's tool is in contact with ``body`` (clamped)."""
+    ex = ctx.ex
+    fingers = ex.finger_bodies[ctx.arm]
+    touching: set[int] = set()
+    for i in range(ex.data.ncon):
+        c = ex.data.contact[i]
+        if c.dist > 0.0:
+            continue
+        b1, b2 = int(ex.model.geom_bodyid[c.geom1]), int(ex.model.geom_bodyid[c.geom2])
+        if b1 == body and b2 in fingers:
+            touching.add(b2)
+        elif b2 == body and b1 in fingers:
+            touching.add(b1)
+    return bool(fingers) and touching == set(fingers)
 
 
 def _leaf_overstretched(ctx: ArmContext) -> bool:

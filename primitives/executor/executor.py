@@ -150,6 +150,11 @@ class Executor:
         self.holds = HoldManager(model, data, tool_bodies)
         self.contacts = ContactMonitor(model)
         self.claw_site = model.site("left/claw_center").id
+        #: Per arm, the bodies of the tool's fingers (claws), for the clamp test.
+        self.finger_bodies = {
+            "right": [model.body(f"right/finger_{k}_link").id for k in "ab"],
+            "left": [model.body(f"left/claw_{k}_link").id for k in "ab"],
+        }
         self._rail_q = model.jnt_qposadr[model.joint("base/rail").id]
         # Limited hinge/slide joints, clipped into range before each IK solve so that
         # mink's configuration limit stays feasible when physics pushes a passive
