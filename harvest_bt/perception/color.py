@@ -86,6 +86,9 @@ class ColorConfig:
             the peduncle's bend in [m].
         front_margin_m: A leaf pixel occludes when nearer than the truss by this in [m].
         occluded_ratio: Q1 says occluded when the ratio reaches this.
+        fruit_cover_ratio: ... or when occluding leaf covers this share of the truss's
+            box grown by ``fruit_cover_margin_m`` (the truss itself behind a leaf).
+        fruit_cover_margin_m: See ``fruit_cover_ratio`` [m].
         peduncle_radius_m: Surface-to-axis depth offset of the peduncle in [m].
         min_peduncle_px: Fewest peduncle pixels to trust them in [px].
         peduncle_fit_m: Peduncle points within this of its top are fitted in [m].
@@ -111,6 +114,10 @@ class ColorConfig:
             rachis in [m].
         rachis_join_m: Strands closer than this are one truss's (peduncle and rachis,
             or a rachis broken by a fruit in front) in [m].
+        grouping: ``fruits`` (3D clusters of fruit, the default) or ``blobs`` (red
+            blobs joined in the image, split between rachis strands).
+        fruit_link_m: Fruit centres closer than this belong to one truss in [m].
+        fruit_min_radius_m: Smallest visible fruit radius counted as a fruit in [m].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
         depth_window_px: Half size of the depth median window in [px].
@@ -136,6 +143,8 @@ class ColorConfig:
     region_radius_m: float = 0.02
     front_margin_m: float = 0.01
     occluded_ratio: float = 0.01
+    fruit_cover_ratio: float = 0.05
+    fruit_cover_margin_m: float = 0.03
     peduncle_radius_m: float = 0.004
     min_peduncle_px: int = 8
     peduncle_fit_m: float = 0.04
@@ -154,6 +163,9 @@ class ColorConfig:
     rachis_min_m: float = 0.07
     rachis_line_tol_m: float = 0.015
     rachis_join_m: float = 0.03
+    grouping: str = "fruits"
+    fruit_link_m: float = 0.08
+    fruit_min_radius_m: float = 0.008
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
@@ -240,6 +252,7 @@ class _Occ:
     front: NDArray[np.bool_]
     leaf: NDArray[np.bool_] | None
     leaf_box: Box | None
+    fruit_cover: float
 
 
 def _union(a: Box, b: Box) -> Box:
@@ -324,7 +337,10 @@ class ColorPerceiver:
         red = refine(self.config.red.mask(hsv), k, k + 2) & valid
         leafish = self.config.leaf.mask(hsv)
         strands = self._rachises(obs, hsv, leafish, depth, scale) if split else None
-        groups = self._groups(obs, red, depth, scale, origin, red | leafish, strands)
+        if self.config.grouping == "fruits":
+            groups = self._fruit_groups(obs, red, depth, scale, origin)
+        else:
+            groups = self._groups(obs, red, depth, scale, origin, red | leafish, strands)
         return hsv, valid, red, leafish, groups
 
     def _rachises(
@@ -459,6 +475,138 @@ class ColorPerceiver:
                         gb, int(vv.size) * scale * scale, float(np.median(zz)), (cu, cv), len(idx)
                     )
                 )
+        groups.sort(key=lambda g: g.centroid[0])
+        return groups
+
+    def _fruit_groups(
+        self,
+        obs: Observation,
+        red: NDArray[np.bool_],
+        depth: NDArray[np.float32],
+        scale: int,
+        origin: tuple[int, int],
+    ) -> list[_Group]:
+        """Trusses as 3D clusters of fruit.
+
+        Fruit are the peaks of the red mask's distance transform (one per visible
+        sphere); each is back-projected to its centre (surface depth plus its radius);
+        fruit closer than ``fruit_link_m`` in 3D join one truss (single linkage). Red
+        pixels go to the truss of their component's fruit, or of the nearest fruit
+        where a component holds fruit of several trusses; pieces without a fruit peak
+        (fruit seen through leaves) join the truss nearest in 3D.
+        """
+        c = self.config
+        ou, ov = origin
+        m8 = red.astype(np.uint8)
+        dt = cv2.distanceTransform(m8, cv2.DIST_L2, 3)
+        labels, blobs = components(red, max(1, c.min_fruit_px // (scale * scale)))
+        if not blobs:
+            return []
+        zs = [
+            float(
+                np.median(
+                    depth[b.box[1] : b.box[3], b.box[0] : b.box[2]][
+                        labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label
+                    ]
+                )
+            )
+            for b in blobs
+        ]
+        s_px = [px_per_m(obs, z) / scale for z in zs]
+        # Peaks: local maxima of the distance transform, large enough to be a fruit.
+        dil = cv2.dilate(dt, np.ones((5, 5), np.uint8))
+        pv, pu = np.nonzero((dt >= dil) & (dt >= 2.0) & red)
+        order = np.argsort(-dt[pv, pu])
+        fruits: list[tuple[float, float, float, int]] = []  # u, v, r_px, blob index
+        blob_of = {b.label: i for i, b in enumerate(blobs)}
+        for i in order:
+            u, v = float(pu[i]), float(pv[i])
+            bi = blob_of.get(int(labels[pv[i], pu[i]]))
+            if bi is None:
+                continue
+            r = float(dt[pv[i], pu[i]])
+            if r < c.fruit_min_radius_m * s_px[bi]:
+                continue
+            if any(np.hypot(u - f[0], v - f[1]) < 0.9 * max(r, f[2]) for f in fruits):
+                continue
+            fruits.append((u, v, r, bi))
+        centres = []
+        for u, v, r, bi in fruits:
+            win = depth[int(v) - 1 : int(v) + 2, int(u) - 1 : int(u) + 2]
+            win = win[win > 0]
+            d = float(np.median(win)) if win.size else zs[bi]
+            rad = r / s_px[bi]
+            uf, vf = u * scale + ou, v * scale + ov
+            centres.append(obs.pixel_to_world(uf, vf, d + rad))
+        n = len(fruits)
+        parent = list(range(n))
+
+        def find(i: int) -> int:
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        for i in range(n):
+            for j in range(i + 1, n):
+                if np.linalg.norm(centres[i] - centres[j]) < c.fruit_link_m:
+                    parent[find(i)] = find(j)
+        truss_of_fruit = [find(i) for i in range(n)]
+        # Blobs: their fruit's truss; without fruit, the nearest truss in 3D.
+        pixel_truss: dict[int, list[tuple[NDArray[np.bool_], Box]]] = {}
+        for bi, b in enumerate(blobs):
+            sl = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
+            mask = labels[sl] == b.label
+            own = [fi for fi, f in enumerate(fruits) if f[3] == bi]
+            tids = {truss_of_fruit[fi] for fi in own}
+            if len(tids) == 1:
+                pixel_truss.setdefault(tids.pop(), []).append((mask, b.box))
+            elif len(tids) > 1:
+                vv, uu = np.mgrid[b.box[1] : b.box[3], b.box[0] : b.box[2]]
+                dist = np.stack(
+                    [np.hypot(uu - fruits[fi][0], vv - fruits[fi][1]) / fruits[fi][2] for fi in own]
+                )
+                near = np.argmin(dist, axis=0)
+                for t in tids:
+                    sel = np.isin(near, [i for i, fi in enumerate(own) if truss_of_fruit[fi] == t])
+                    pixel_truss.setdefault(t, []).append((mask & sel, b.box))
+            else:
+                cu, cv = b.centroid
+                p = obs.pixel_to_world(cu * scale + ou, cv * scale + ov, zs[bi] + 0.02)
+                best = min(
+                    range(n), key=lambda fi: float(np.linalg.norm(centres[fi] - p)), default=None
+                )
+                if best is not None and np.linalg.norm(centres[best] - p) < c.fruit_link_m:
+                    pixel_truss.setdefault(truss_of_fruit[best], []).append((mask, b.box))
+                else:
+                    pixel_truss.setdefault(-1 - bi, []).append((mask, b.box))
+        groups = []
+        for parts in pixel_truss.values():
+            us, vs, ds = [], [], []
+            for mask, box in parts:
+                vv, uu = np.nonzero(mask)
+                us.append(uu + box[0])
+                vs.append(vv + box[1])
+                ds.append(depth[box[1] : box[3], box[0] : box[2]][mask])
+            uu, vv, dd = np.concatenate(us), np.concatenate(vs), np.concatenate(ds)
+            dd = dd[dd > 0]
+            if uu.size == 0 or dd.size == 0:
+                continue
+            gb = (
+                int(uu.min()) * scale + ou,
+                int(vv.min()) * scale + ov,
+                (int(uu.max()) + 1) * scale + ou,
+                (int(vv.max()) + 1) * scale + ov,
+            )
+            groups.append(
+                _Group(
+                    gb,
+                    int(uu.size) * scale * scale,
+                    float(np.median(dd)),
+                    (float(uu.mean()) * scale + ou, float(vv.mean()) * scale + ov),
+                    len(parts),
+                )
+            )
         groups.sort(key=lambda g: g.centroid[0])
         return groups
 
@@ -744,6 +892,22 @@ class ColorPerceiver:
             if gap(b) < 0.05 * s:
                 leaf_box = (b.box[0] + ox, b.box[1] + oy, b.box[2] + ox, b.box[3] + oy)
                 leaf = labels == b.label
+        # Leaf in front of the fruit themselves (the box grown by a margin): a truss
+        # hidden behind a leaf hides its peduncle too, wherever the region was put.
+        m = int(c.fruit_cover_margin_m * s)
+        fb = (
+            max(0, g.box[0] - m - ox),
+            max(0, g.box[1] - m - oy),
+            max(0, g.box[2] + m - ox),
+            max(0, g.box[3] + m - oy),
+        )
+        fl = labels[fb[1] : fb[3], fb[0] : fb[2]]
+        cover = float(front[fb[1] : fb[3], fb[0] : fb[2]].mean()) if fl.size else 0.0
+        if leaf is None and blobs and cover >= c.fruit_cover_ratio:
+            b = max(blobs, key=lambda b: int((fl == b.label).sum()))
+            if int((fl == b.label).sum()) > 0:
+                leaf_box = (b.box[0] + ox, b.box[1] + oy, b.box[2] + ox, b.box[3] + oy)
+                leaf = labels == b.label
         return _Occ(
             g,
             roi,
@@ -755,13 +919,17 @@ class ColorPerceiver:
             front,
             leaf,
             leaf_box,
+            cover,
         )
 
     def occlusion(self, obs: Observation, truss: TrussRef) -> OcclusionAnswer:
         """Q1 from the leaf mask over the expected cut-point region, leaf nearer than truss."""
         t0 = time.perf_counter()
         o = self._occ(obs, truss, "occlusion")
-        occluded = o.ratio >= self.config.occluded_ratio
+        c = self.config
+        by_region = o.ratio >= c.occluded_ratio
+        by_fruit = o.fruit_cover >= c.fruit_cover_ratio
+        occluded = by_region or by_fruit
         ev = {
             "perceiver": self.name,
             "truss_box": o.group.box,
@@ -774,6 +942,10 @@ class ColorPerceiver:
             "front_leaf_px_in_region": o.front_px_region,
             "dominant_leaf_box": o.leaf_box,
             "occluded_ratio_threshold": self.config.occluded_ratio,
+            "fruit_cover": o.fruit_cover,
+            "fruit_cover_threshold": c.fruit_cover_ratio,
+            "occluded_by": ("region" if by_region else "")
+            + ("+fruit_cover" if by_fruit and by_region else "fruit_cover" if by_fruit else ""),
             "front_margin_m": self.config.front_margin_m,
             "leaf_band": self.config.leaf.to_json(),
         }
