@@ -184,6 +184,8 @@ class Executor:
         self._stopping: dict[str, tuple[np.ndarray, float, float] | None] = dict.fromkeys(ARMS)
         self._pending: dict[str, _Running | None] = dict.fromkeys(ARMS)
         self._results: dict[int, Result] = {}
+        # Snapshot of a running primitive per handle, for repeated polls in one period.
+        self._poll_cache: dict[int, tuple[float, Result]] = {}
         self._base_move: Handle | None = None
         # Pairs a base move can close: the arms against rigid parts (not each other).
         self._static_pairs = [
@@ -267,7 +269,12 @@ class Executor:
             raise UnknownHandleError(f"unknown handle {handle!r}") from None
         run = self._running.get(handle.arm)
         if not result.done and run is not None and run.handle.id == handle.id:
-            return self._snapshot(run, Status.RUNNING, Reason.OK, "")
+            cached = self._poll_cache.get(handle.id)
+            if cached is not None and cached[0] == self.data.time:
+                return cached[1]
+            snap = self._snapshot(run, Status.RUNNING, Reason.OK, "")
+            self._poll_cache[handle.id] = (float(self.data.time), snap)
+            return snap
         return result
 
     def cancel(self, handle: Handle) -> Result:
@@ -526,6 +533,7 @@ class Executor:
         self._finish_result(run, status, reason, detail)
 
     def _finish_result(self, run: _Running, status: Status, reason: Reason, detail: str) -> None:
+        self._poll_cache.pop(run.handle.id, None)
         self._results[run.handle.id] = self._snapshot(run, status, reason, detail)
 
     def _snapshot(self, run: _Running, status: Status, reason: Reason, detail: str) -> Result:
