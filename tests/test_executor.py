@@ -342,10 +342,15 @@ def test_execute_cli_paper_grasp_runs_and_reports(tmp_path, capsys):
 
     example = Path(__file__).parents[1] / "examples" / "commands" / "paper_grasp.json"
     report = tmp_path / "report.json"
-    rc = main(["execute", str(example), "--report", str(report)])
+    rrd = tmp_path / "run.rrd"
+    rc = main(["execute", str(example), "--report", str(report), "--rrd", str(rrd)])
     assert rc in (0, 3)
     rep = json.loads(report.read_text())
     (prim,) = rep["primitives"]
+    from harvest_bt.recording.readback import read_recording
+
+    logged = read_recording(rrd).texts("/primitives/right")
+    assert json.loads(logged[0].value) == prim["json"]
     assert prim["json"] == json.loads(example.read_text()) | {
         "speed": 1.0,
         "timeout_s": prim["json"]["timeout_s"],
