@@ -336,10 +336,10 @@ class ColorPerceiver:
         k = 3 if scale == 1 else 1
         red = refine(self.config.red.mask(hsv), k, k + 2) & valid
         leafish = self.config.leaf.mask(hsv)
-        strands = self._rachises(obs, hsv, leafish, depth, scale) if split else None
         if self.config.grouping == "fruits":
             groups = self._fruit_groups(obs, red, depth, scale, origin)
         else:
+            strands = self._rachises(obs, hsv, leafish, depth, scale) if split else None
             groups = self._groups(obs, red, depth, scale, origin, red | leafish, strands)
         return hsv, valid, red, leafish, groups
 
@@ -515,21 +515,23 @@ class ColorPerceiver:
         s_px = [px_per_m(obs, z) / scale for z in zs]
         # Peaks: local maxima of the distance transform, large enough to be a fruit.
         dil = cv2.dilate(dt, np.ones((5, 5), np.uint8))
-        pv, pu = np.nonzero((dt >= dil) & (dt >= 2.0) & red)
+        r_floor = max(2.0, c.fruit_min_radius_m * min(s_px))
+        pv, pu = np.nonzero((dt >= dil) & (dt >= r_floor))
         order = np.argsort(-dt[pv, pu])
         fruits: list[tuple[float, float, float, int]] = []  # u, v, r_px, blob index
+        acc = np.zeros((0, 3))
         blob_of = {b.label: i for i, b in enumerate(blobs)}
         for i in order:
-            u, v = float(pu[i]), float(pv[i])
+            u, v, r = float(pu[i]), float(pv[i]), float(dt[pv[i], pu[i]])
+            if len(acc) and bool(
+                (np.hypot(acc[:, 0] - u, acc[:, 1] - v) < 0.9 * np.maximum(acc[:, 2], r)).any()
+            ):
+                continue
             bi = blob_of.get(int(labels[pv[i], pu[i]]))
-            if bi is None:
-                continue
-            r = float(dt[pv[i], pu[i]])
-            if r < c.fruit_min_radius_m * s_px[bi]:
-                continue
-            if any(np.hypot(u - f[0], v - f[1]) < 0.9 * max(r, f[2]) for f in fruits):
+            if bi is None or r < c.fruit_min_radius_m * s_px[bi]:
                 continue
             fruits.append((u, v, r, bi))
+            acc = np.vstack([acc, [u, v, r]])
         centres = []
         for u, v, r, bi in fruits:
             win = depth[int(v) - 1 : int(v) + 2, int(u) - 1 : int(u) + 2]
@@ -547,10 +549,11 @@ class ColorPerceiver:
                 i = parent[i]
             return i
 
-        for i in range(n):
-            for j in range(i + 1, n):
-                if np.linalg.norm(centres[i] - centres[j]) < c.fruit_link_m:
-                    parent[find(i)] = find(j)
+        if n:
+            cc = np.asarray(centres)
+            near = np.linalg.norm(cc[:, None, :] - cc[None, :, :], axis=-1) < c.fruit_link_m
+            for i, j in zip(*np.nonzero(np.triu(near, 1)), strict=True):
+                parent[find(int(i))] = find(int(j))
         truss_of_fruit = [find(i) for i in range(n)]
         # Blobs: their fruit's truss; without fruit, the nearest truss in 3D.
         pixel_truss: dict[int, list[tuple[NDArray[np.bool_], Box]]] = {}
