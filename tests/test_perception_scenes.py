@@ -79,6 +79,20 @@ def test_color_leaf_point_on_occluding_leaf(seed, difficulty):
     assert a.point[0] < truth.cut_point[0]
 
 
+@pytest.mark.parametrize("seed", SEEDS)
+def test_color_row_of_three_plants(seed):
+    """The episode layout: three plants 0.2 m apart, one truss of each class."""
+    scene = generate(seed, ["easy", "moderate", "hard"], n_plants=3, plant_spacing=0.2)
+    data = scene.make_data()
+    obs = HeadCamera(scene.model, True, np.random.default_rng([seed, 7])).observe(data)
+    p = ColorPerceiver()
+    found = p.find_trusses(obs).trusses
+    refs = [_ref(p, obs, t) for t in scene.manifest.trusses]
+    assert len({r.id for r in refs}) == 3 and len(found) >= 3
+    for t, ref in zip(scene.manifest.trusses, refs, strict=True):
+        assert p.occlusion(obs, ref).occluded == (t.difficulty != "easy"), t.id
+
+
 def test_color_cut_point_hard_with_leaves_hidden():
     scene, data, cam, _ = _setup(0, "hard")
     truth = scene.manifest.trusses[0]
