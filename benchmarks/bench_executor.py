@@ -84,6 +84,7 @@ def reach_accuracy(arm: str, n: int, seed: int) -> dict[str, float]:
         "p95": float(np.percentile(e, 95)),
         "max": float(e.max()),
         "failed": sum(v for k, v in failed.items() if "skipped" not in k),
+        "reasons": ", ".join(f"{k} {v}" for k, v in failed.items() if "skipped" not in k),
         "skipped": failed.get("collision (skipped)", 0),
     }
 
@@ -159,16 +160,17 @@ def idle_hold(sim_s: float) -> dict[str, float]:
     sc = default_scene(0)
     data = sc.make_data()
     ex = Executor(sc.model, data)
-    steps = int(round(sim_s / ex.control_dt))
-    tenth = max(steps // 10, 1)
-    times = []
-    for _ in range(steps):
-        t = time.perf_counter()
-        ex.step()
-        times.append(time.perf_counter() - t)
+    blocks = int(round(sim_s / ex.control_dt)) // 100
+    tenth = max(blocks // 10, 1)
+    times = []  # CPU time per step, per block of 100 steps [s]
+    for _ in range(blocks):
+        t = time.process_time()
+        for _ in range(100):
+            ex.step()
+        times.append((time.process_time() - t) / 100)
     return {
-        "first_ms": 1e3 * statistics.mean(times[:tenth]),
-        "last_ms": 1e3 * statistics.mean(times[-tenth:]),
+        "first_ms": 1e3 * statistics.median(times[:tenth]),
+        "last_ms": 1e3 * statistics.median(times[-tenth:]),
         "sim_s": sim_s,
     }
 
@@ -197,7 +199,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(
             (
                 f"  {arm}: failed reaches / skipped (collision with the robot's body)",
-                f"{acc['failed']} / {acc['skipped']}",
+                f"{acc['failed']} ({acc['reasons'] or 'none'}) / {acc['skipped']}",
                 "0 / -",
                 ok(acc["failed"] == 0),
             )
@@ -236,7 +238,7 @@ def main(argv: list[str] | None = None) -> int:
     slow = idle["last_ms"] / idle["first_ms"]
     rows.append(
         (
-            f"idle hold {idle['sim_s']:.0f} s, default scene: step ms first / last tenth",
+            f"idle hold {idle['sim_s']:.0f} s, default scene: CPU ms/step first / last tenth",
             f"{idle['first_ms']:.3f} / {idle['last_ms']:.3f} ({slow:.2f}x)",
             "no slow-down (< 1.5x)",
             ok(slow < 1.5),
