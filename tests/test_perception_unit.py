@@ -11,6 +11,7 @@ import pytest
 
 import harvest_bt.perception as perception
 from harvest_bt.perception import (
+    ColorConfig,
     ColorPerceiver,
     Intrinsics,
     Observation,
@@ -22,6 +23,7 @@ from harvest_bt.perception import (
     leaf_grasp_score,
     window_depth,
 )
+from harvest_bt.perception.peduncle import kink_fit
 from harvest_bt.perception.segmentation import LEAF_BAND, RED_BAND, HueBand, components, refine
 
 W, H = 640, 480
@@ -243,11 +245,11 @@ def test_kink_fit_finds_peduncle_end():
     s2 = rng.uniform(0, 0.08, 300)
     pts = np.concatenate([a + s1[:, None] * ped, r + s2[:, None] * rach])
     pts += rng.normal(0, 0.0015, pts.shape)
-    cut, d, info = ColorPerceiver()._kink(pts, stem)
+    cut, d, info = kink_fit(ColorConfig(), pts, stem)
     truth = a + ped * length * 0.55
     assert np.linalg.norm(cut - truth) < 0.002
     assert info["peduncle_tilt_rad"] == pytest.approx(tilt, abs=0.05)
     assert float(d @ ped) > 0.99
     # A straight strand (no bend) gives no answer.
     straight = a + np.concatenate([s1, s2 + length])[:, None] * ped
-    assert ColorPerceiver()._kink(straight, stem) is None
+    assert kink_fit(ColorConfig(), straight, stem) is None

@@ -14,7 +14,8 @@ from harvest_bt.perception.answers import (
     TrussRef,
 )
 from harvest_bt.perception.base import Perceiver
-from harvest_bt.perception.color import ColorConfig, ColorPerceiver
+from harvest_bt.perception.color import ColorPerceiver
+from harvest_bt.perception.color_config import ColorConfig
 from harvest_bt.perception.errors import PerceptionError
 from harvest_bt.perception.geometry import backproject, window_depth
 from harvest_bt.perception.grasp_score import GraspScoreWeights, leaf_grasp_score

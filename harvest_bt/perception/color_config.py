@@ -1,0 +1,133 @@
+"""Thresholds and sizes of the colour perceiver (:class:`ColorConfig`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from harvest_bt.perception.grasp_score import GraspScoreWeights
+from harvest_bt.perception.segmentation import LEAF_BAND, RED_BAND, HueBand
+
+
+@dataclass(frozen=True)
+class ColorConfig:
+    """Thresholds and sizes of the colour perceiver.
+
+    Attributes:
+        red: HSV band of ripe fruit.
+        leaf: HSV band of leaves (the paper's rule by default).
+        peduncle: HSV band of peduncle and rachis (dark green: inside the paper's leaf
+            hue range, told apart by lower saturation and value); removed from leaves.
+        stem: HSV band of the main stem (brown); removed from leaves.
+        min_fruit_px: Smallest red component kept in [px].
+        min_leaf_px: Smallest leaf component kept in [px].
+        min_truss_px: Smallest truss (all its red pixels) find_trusses reports in [px].
+        group_gap_m: Red blobs closer than this (in the image, scaled by depth) join
+            one truss in [m].
+        group_depth_m: ... and only if their depths differ by less than this in [m].
+        bridge_gap_m: Blobs this close join when the box spanning them is mostly fruit
+            and leaf (fruit seen in pieces through a leaf) in [m].
+        bridge_cover: Share of fruit and leaf pixels that box needs.
+        fruit_radius_m: Typical fruit radius, surface-to-centre depth offset in [m].
+        region_above_m: (low, high) heights of the cut-point region above the truss
+            box's top in [m].
+        region_side_m: The region reaches this far from the stem towards the truss,
+            and ``region_back_m`` the other way, in [m].
+        region_back_m: See ``region_side_m`` [m].
+        region_width_m: Region width when no stem is seen (centred on the box) [m].
+        region_radius_m: Half size of the region around a cut point estimated from
+            the peduncle's bend in [m].
+        front_margin_m: A leaf pixel occludes when nearer than the truss by this in [m].
+        occluded_ratio: Q1 says occluded when the ratio reaches this.
+        fruit_cover_ratio: ... or when occluding leaf covers this share of the truss's
+            box grown by ``fruit_cover_margin_m`` (the truss itself behind a leaf).
+        fruit_cover_margin_m: See ``fruit_cover_ratio`` [m].
+        peduncle_radius_m: Surface-to-axis depth offset of the peduncle in [m].
+        min_peduncle_px: Fewest peduncle pixels to trust them in [px].
+        peduncle_fit_m: Peduncle points within this of its top are fitted in [m].
+        peduncle_length_m: Nominal peduncle length in [m] (scenes: 0.06-0.08).
+        cut_fraction: Cut point position along the peduncle from the stem, 0..1.
+        stem_radius_m: Radius of the main stem in [m].
+        max_peduncle_tilt: A fitted strand steeper than this below horizontal is taken
+            for the rachis (the peduncle hidden) in [rad].
+        nominal_peduncle_tilt: Peduncle tilt below horizontal assumed then in [rad].
+        kink_range_m: Distances from the stem's axis searched for the peduncle's end
+            (its bend into the rachis) in [m].
+        kink_reach_m: Strand points farther than this from the stem are not fitted [m].
+        kink_min_bend: Least rachis-minus-peduncle tilt accepted as a bend in [rad].
+        stem_reach_m: The truss's stem passes within this of its top fruit in [m].
+        stem_min_share: Brown components smaller than this share of the largest are
+            not stems (shaded fruit edges, specks).
+        stem_strand_tol_m: A stem farther than this from where the truss's rachis leads
+            is not its own in [m].
+        strand_extension_m: The rachis line is continued this far above its top to
+            place the cut-point region when the stem is not seen in [m].
+        rachis_min_m: A strand this long (image box diagonal) counts as a rachis [m].
+        rachis_line_tol_m: Strand pieces this close to each other's line are one
+            rachis in [m].
+        rachis_join_m: Strands closer than this are one truss's (peduncle and rachis,
+            or a rachis broken by a fruit in front) in [m].
+        grouping: ``fruits`` (3D clusters of fruit, the default) or ``blobs`` (red
+            blobs joined in the image, split between rachis strands).
+        fruit_link_m: Fruit centres closer than this belong to one truss in [m].
+        fruit_min_radius_m: Smallest visible fruit radius counted as a fruit in [m].
+        fallback_offset_m: Cut point = truss top centre + this world offset when no
+            peduncle is seen in [m].
+        depth_window_px: Half size of the depth median window in [px].
+        grasp: Weights of the Eq. 4 stand-in.
+    """
+
+    red: HueBand = RED_BAND
+    leaf: HueBand = LEAF_BAND
+    peduncle: HueBand = field(default_factory=lambda: HueBand(30, 46, 40, 40, 186, 135))
+    stem: HueBand = field(default_factory=lambda: HueBand(10, 30, 60, 35, 255, 125))
+    min_fruit_px: int = 30
+    min_leaf_px: int = 60
+    min_truss_px: int = 150
+    group_gap_m: float = 0.02
+    group_depth_m: float = 0.10
+    bridge_gap_m: float = 0.06
+    bridge_cover: float = 0.7
+    fruit_radius_m: float = 0.027
+    region_above_m: tuple[float, float] = (0.025, 0.065)
+    region_side_m: float = 0.04
+    region_back_m: float = 0.01
+    region_width_m: float = 0.05
+    region_radius_m: float = 0.02
+    front_margin_m: float = 0.01
+    occluded_ratio: float = 0.01
+    fruit_cover_ratio: float = 0.05
+    fruit_cover_margin_m: float = 0.03
+    peduncle_radius_m: float = 0.004
+    min_peduncle_px: int = 8
+    peduncle_fit_m: float = 0.04
+    peduncle_length_m: float = 0.07
+    cut_fraction: float = 0.55
+    stem_radius_m: float = 0.011
+    max_peduncle_tilt: float = 0.45
+    nominal_peduncle_tilt: float = 0.22
+    kink_range_m: tuple[float, float] = (0.05, 0.10)
+    kink_reach_m: float = 0.16
+    kink_min_bend: float = 0.12
+    stem_reach_m: float = 0.12
+    stem_min_share: float = 0.25
+    stem_strand_tol_m: float = 0.06
+    strand_extension_m: float = 0.02
+    rachis_min_m: float = 0.07
+    rachis_line_tol_m: float = 0.015
+    rachis_join_m: float = 0.03
+    grouping: str = "fruits"
+    fruit_link_m: float = 0.08
+    fruit_min_radius_m: float = 0.008
+    fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
+    depth_window_px: int = 2
+    grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.occluded_ratio <= 1.0:
+            raise ValueError(f"occluded_ratio must be in [0, 1], got {self.occluded_ratio}")
+        for name in ("group_gap_m", "group_depth_m", "region_side_m", "region_width_m"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"ColorConfig.{name} must be > 0 m, got {getattr(self, name)}")
+        lo, hi = self.region_above_m
+        if not 0 <= lo < hi:
+            raise ValueError(f"ColorConfig.region_above_m needs 0 <= low < high, got {lo}, {hi}")

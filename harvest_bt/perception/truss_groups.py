@@ -1,0 +1,354 @@
+"""Ripe trusses in a red mask: fruit found, back-projected and clustered in 3D.
+
+The colour perceiver's detection step. :func:`fruit_groups` (the default) finds each
+visible fruit as a peak of the red mask's distance transform, back-projects it to its
+centre and joins fruit closer than a truss's fruit spacing (single linkage), so trusses
+of neighbouring plants that overlap in the image stay apart. :func:`blob_groups` is the
+simpler alternative: red blobs joined when they touch in the image, split between the
+rachis strands (:func:`rachises`) that run through them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from harvest_bt.perception.color_config import ColorConfig
+from harvest_bt.perception.geometry import px_per_m
+from harvest_bt.perception.observation import Observation
+from harvest_bt.perception.segmentation import components, refine
+
+Box = tuple[int, int, int, int]
+
+
+@dataclass(frozen=True)
+class Group:
+    """A truss as found in the image: box, red pixel count, depth, centroid, parts."""
+
+    box: Box
+    pixels: int
+    depth: float
+    centroid: tuple[float, float]
+    blobs: int
+
+
+def union(a: Box, b: Box) -> Box:
+    """Smallest box holding both."""
+    return (min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3]))
+
+
+def touch(a: Box, b: Box, gap: float) -> bool:
+    """Whether two boxes come within ``gap`` pixels of each other."""
+    return not (a[2] + gap < b[0] or b[2] + gap < a[0] or a[3] + gap < b[1] or b[3] + gap < a[1])
+
+
+def clip(box: Box, w: int, h: int) -> Box:
+    """A box clipped to a w x h image."""
+    return (max(0, box[0]), max(0, box[1]), min(w, box[2]), min(h, box[3]))
+
+
+def overlap(a: Box, b: Box) -> int:
+    """Pixel area two boxes share."""
+    return max(0, min(a[2], b[2]) - max(a[0], b[0])) * max(0, min(a[3], b[3]) - max(a[1], b[1]))
+
+
+def rachises(
+    cfg: ColorConfig,
+    obs: Observation,
+    hsv: NDArray[np.uint8],
+    leafish: NDArray[np.bool_],
+    depth: NDArray[np.float32],
+    scale: int,
+) -> tuple[NDArray[np.int32], list[tuple[int, NDArray[np.float64], NDArray[np.float64]]]]:
+    """Long peduncle/rachis strands outside leaves, pieces on one line merged.
+
+    Returns the label image and, per strand, its label, centroid and unit
+    direction (patch pixels). A strand split by a fruit in front is one rachis
+    when each piece lies on the other's line.
+    """
+    c = cfg
+    ped = c.peduncle.mask(hsv)
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
+    leaf = refine(leafish & ~ped, 3 if scale == 1 else 1, 0)
+    in_leaf = cv2.dilate(leaf.astype(np.uint8), k) > 0
+    m = ped & ~in_leaf & (depth > 0)
+    labels, blobs = components(m, max(4, c.min_peduncle_px // scale))
+    few = depth[::8, ::8]
+    zs = float(np.median(few[few > 0])) if (few > 0).any() else 0.6
+    s_px = px_per_m(obs, zs) / scale
+    lines = []
+    for b in blobs:
+        if np.hypot(b.box[2] - b.box[0], b.box[3] - b.box[1]) < c.rachis_min_m * s_px:
+            continue
+        vv, uu = np.nonzero(labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label)
+        pts = np.stack([uu + b.box[0], vv + b.box[1]], 1).astype(float)
+        ctr = pts.mean(0)
+        _, sv, vt = np.linalg.svd(pts - ctr, full_matrices=False)
+        # Thin and long: std across below a quarter of std along (calyx clumps fail).
+        if sv[1] > 0.25 * sv[0] or 4.0 * sv[0] / np.sqrt(len(pts)) < c.rachis_min_m * s_px:
+            continue
+        lines.append([b.label, ctr, vt[0], pts])
+    # Merge pieces of one rachis (collinear within a few millimetres).
+    tol = c.rachis_line_tol_m * s_px
+    merged: list[list[Any]] = []
+    join = c.rachis_join_m * s_px
+    for ln in lines:
+        for mg in merged:
+            a, b = mg[3][:: max(1, len(mg[3]) // 150)], ln[3][:: max(1, len(ln[3]) // 150)]
+            gap = float(np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1).min()))
+            if gap < join or all(
+                float(np.abs((q[3] - p[1]) @ np.array([-p[2][1], p[2][0]])).mean()) < tol
+                for p, q in ((mg, ln), (ln, mg))
+            ):
+                labels[labels == ln[0]] = mg[0]
+                mg[3] = np.concatenate([mg[3], ln[3]])
+                break
+        else:
+            merged.append(ln)
+    return labels, [(mg[0], mg[1], mg[2]) for mg in merged]
+
+
+def blob_groups(
+    cfg: ColorConfig,
+    obs: Observation,
+    red: NDArray[np.bool_],
+    depth: NDArray[np.float32],
+    scale: int,
+    origin: tuple[int, int],
+    cover: NDArray[np.bool_] | None = None,
+    strands: tuple[NDArray[np.int32], list[Any]] | None = None,
+) -> list[Group]:
+    """Red blobs grouped into trusses.
+
+    Blobs join when their boxes touch within ``group_gap_m``, or within
+    ``bridge_gap_m`` when the box spanning both is mostly fruit and leaf (fruit
+    seen in pieces between the leaflets of a leaf in front), and their depths agree.
+    A group that two distinct rachis strands run through is split between them,
+    each red pixel going to the nearer strand (trusses of neighbouring plants
+    that overlap in the image).
+    """
+    c = cfg
+    labels, blobs = components(red, max(1, c.min_fruit_px // (scale * scale)))
+    z = []
+    for b in blobs:
+        sl = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
+        z.append(float(np.median(depth[sl][labels[sl] == b.label])))
+    parent = list(range(len(blobs)))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i in range(len(blobs)):
+        for j in range(i + 1, len(blobs)):
+            if abs(z[i] - z[j]) >= c.group_depth_m:
+                continue
+            s_px = px_per_m(obs, min(z[i], z[j])) / scale
+            a, b = blobs[i].box, blobs[j].box
+            if touch(a, b, c.group_gap_m * s_px):
+                parent[find(i)] = find(j)
+            elif cover is not None and touch(a, b, c.bridge_gap_m * s_px):
+                u = union(a, b)
+                if cover[u[1] : u[3], u[0] : u[2]].mean() >= c.bridge_cover:
+                    parent[find(i)] = find(j)
+    members: dict[int, list[int]] = {}
+    for i in range(len(blobs)):
+        members.setdefault(find(i), []).append(i)
+    ou, ov = origin
+    groups = []
+    for idx in members.values():
+        box = blobs[idx[0]].box
+        for i in idx[1:]:
+            box = union(box, blobs[i].box)
+        sl = (slice(box[1], box[3]), slice(box[0], box[2]))
+        mask = np.isin(labels[sl], [blobs[i].label for i in idx])
+        for part, pbox in split_by_rachis(cfg, mask, box, strands, scale, obs):
+            vv, uu = np.nonzero(part)
+            if vv.size == 0:
+                continue
+            zz = depth[pbox[1] : pbox[3], pbox[0] : pbox[2]][part]
+            zz = zz[zz > 0]
+            if zz.size == 0:
+                continue
+            gb = (
+                (int(uu.min()) + pbox[0]) * scale + ou,
+                (int(vv.min()) + pbox[1]) * scale + ov,
+                (int(uu.max()) + 1 + pbox[0]) * scale + ou,
+                (int(vv.max()) + 1 + pbox[1]) * scale + ov,
+            )
+            cu = (float(uu.mean()) + pbox[0]) * scale + ou
+            cv = (float(vv.mean()) + pbox[1]) * scale + ov
+            groups.append(
+                Group(gb, int(vv.size) * scale * scale, float(np.median(zz)), (cu, cv), len(idx))
+            )
+    groups.sort(key=lambda g: g.centroid[0])
+    return groups
+
+
+def fruit_groups(
+    cfg: ColorConfig,
+    obs: Observation,
+    red: NDArray[np.bool_],
+    depth: NDArray[np.float32],
+    scale: int,
+    origin: tuple[int, int],
+) -> list[Group]:
+    """Trusses as 3D clusters of fruit.
+
+    Fruit are the peaks of the red mask's distance transform (one per visible
+    sphere); each is back-projected to its centre (surface depth plus its radius);
+    fruit closer than ``fruit_link_m`` in 3D join one truss (single linkage). Red
+    pixels go to the truss of their component's fruit, or of the nearest fruit
+    where a component holds fruit of several trusses; pieces without a fruit peak
+    (fruit seen through leaves) join the truss nearest in 3D.
+    """
+    c = cfg
+    ou, ov = origin
+    m8 = red.astype(np.uint8)
+    dt = cv2.distanceTransform(m8, cv2.DIST_L2, 3)
+    labels, blobs = components(red, max(1, c.min_fruit_px // (scale * scale)))
+    if not blobs:
+        return []
+    zs = [
+        float(
+            np.median(
+                depth[b.box[1] : b.box[3], b.box[0] : b.box[2]][
+                    labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label
+                ]
+            )
+        )
+        for b in blobs
+    ]
+    s_px = [px_per_m(obs, z) / scale for z in zs]
+    # Peaks: local maxima of the distance transform, large enough to be a fruit.
+    dil = cv2.dilate(dt, np.ones((5, 5), np.uint8))
+    r_floor = max(2.0, c.fruit_min_radius_m * min(s_px))
+    pv, pu = np.nonzero((dt >= dil) & (dt >= r_floor))
+    order = np.argsort(-dt[pv, pu])
+    fruits: list[tuple[float, float, float, int]] = []  # u, v, r_px, blob index
+    acc = np.zeros((0, 3))
+    blob_of = {b.label: i for i, b in enumerate(blobs)}
+    for i in order:
+        u, v, r = float(pu[i]), float(pv[i]), float(dt[pv[i], pu[i]])
+        if len(acc) and bool(
+            (np.hypot(acc[:, 0] - u, acc[:, 1] - v) < 0.9 * np.maximum(acc[:, 2], r)).any()
+        ):
+            continue
+        bi = blob_of.get(int(labels[pv[i], pu[i]]))
+        if bi is None or r < c.fruit_min_radius_m * s_px[bi]:
+            continue
+        fruits.append((u, v, r, bi))
+        acc = np.vstack([acc, [u, v, r]])
+    centres = []
+    for u, v, r, bi in fruits:
+        win = depth[int(v) - 1 : int(v) + 2, int(u) - 1 : int(u) + 2]
+        win = win[win > 0]
+        d = float(np.median(win)) if win.size else zs[bi]
+        rad = r / s_px[bi]
+        uf, vf = u * scale + ou, v * scale + ov
+        centres.append(obs.pixel_to_world(uf, vf, d + rad))
+    n = len(fruits)
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    if n:
+        cc = np.asarray(centres)
+        near = np.linalg.norm(cc[:, None, :] - cc[None, :, :], axis=-1) < c.fruit_link_m
+        for i, j in zip(*np.nonzero(np.triu(near, 1)), strict=True):
+            parent[find(int(i))] = find(int(j))
+    truss_of_fruit = [find(i) for i in range(n)]
+    # Blobs: their fruit's truss; without fruit, the nearest truss in 3D.
+    pixel_truss: dict[int, list[tuple[NDArray[np.bool_], Box]]] = {}
+    for bi, b in enumerate(blobs):
+        sl = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
+        mask = labels[sl] == b.label
+        own = [fi for fi, f in enumerate(fruits) if f[3] == bi]
+        tids = {truss_of_fruit[fi] for fi in own}
+        if len(tids) == 1:
+            pixel_truss.setdefault(tids.pop(), []).append((mask, b.box))
+        elif len(tids) > 1:
+            vv, uu = np.mgrid[b.box[1] : b.box[3], b.box[0] : b.box[2]]
+            dist = np.stack(
+                [np.hypot(uu - fruits[fi][0], vv - fruits[fi][1]) / fruits[fi][2] for fi in own]
+            )
+            near = np.argmin(dist, axis=0)
+            for t in tids:
+                sel = np.isin(near, [i for i, fi in enumerate(own) if truss_of_fruit[fi] == t])
+                pixel_truss.setdefault(t, []).append((mask & sel, b.box))
+        else:
+            cu, cv = b.centroid
+            p = obs.pixel_to_world(cu * scale + ou, cv * scale + ov, zs[bi] + 0.02)
+            best = min(
+                range(n), key=lambda fi: float(np.linalg.norm(centres[fi] - p)), default=None
+            )
+            if best is not None and np.linalg.norm(centres[best] - p) < c.fruit_link_m:
+                pixel_truss.setdefault(truss_of_fruit[best], []).append((mask, b.box))
+            else:
+                pixel_truss.setdefault(-1 - bi, []).append((mask, b.box))
+    groups = []
+    for parts in pixel_truss.values():
+        us, vs, ds = [], [], []
+        for mask, box in parts:
+            vv, uu = np.nonzero(mask)
+            us.append(uu + box[0])
+            vs.append(vv + box[1])
+            ds.append(depth[box[1] : box[3], box[0] : box[2]][mask])
+        uu, vv, dd = np.concatenate(us), np.concatenate(vs), np.concatenate(ds)
+        dd = dd[dd > 0]
+        if uu.size == 0 or dd.size == 0:
+            continue
+        gb = (
+            int(uu.min()) * scale + ou,
+            int(vv.min()) * scale + ov,
+            (int(uu.max()) + 1) * scale + ou,
+            (int(vv.max()) + 1) * scale + ov,
+        )
+        groups.append(
+            Group(
+                gb,
+                int(uu.size) * scale * scale,
+                float(np.median(dd)),
+                (float(uu.mean()) * scale + ou, float(vv.mean()) * scale + ov),
+                len(parts),
+            )
+        )
+    groups.sort(key=lambda g: g.centroid[0])
+    return groups
+
+
+def split_by_rachis(
+    cfg: ColorConfig,
+    mask: NDArray[np.bool_],
+    box: Box,
+    strands: tuple[NDArray[np.int32], list[Any]] | None,
+    scale: int,
+    obs: Observation,
+) -> list[tuple[NDArray[np.bool_], Box]]:
+    """Split a group's mask between the distinct rachis strands running through it."""
+    if strands is None:
+        return [(mask, box)]
+    labels, lines = strands
+    sl = (slice(box[1], box[3]), slice(box[0], box[2]))
+    inside = set(np.unique(labels[sl][labels[sl] > 0]).tolist())
+    own = [ln for ln in lines if ln[0] in inside]
+    if len(own) < 2:
+        return [(mask, box)]
+    dists = []
+    for lab, _, _ in own:
+        free = (labels[sl] != lab).astype(np.uint8)
+        dists.append(cv2.distanceTransform(free, cv2.DIST_L2, 3))
+    nearest = np.argmin(np.stack(dists), axis=0)
+    min_px = max(1, cfg.min_fruit_px // (scale * scale))
+    parts = [(mask & (nearest == i), box) for i in range(len(own))]
+    return [p for p in parts if int(p[0].sum()) >= min_px] or [(mask, box)]
