@@ -253,3 +253,16 @@ def test_kink_fit_finds_peduncle_end():
     # A straight strand (no bend) gives no answer.
     straight = a + np.concatenate([s1, s2 + length])[:, None] * ped
     assert kink_fit(ColorConfig(), straight, stem) is None
+
+
+def test_config_validates_with_choices():
+    with pytest.raises(ValueError, match="'fruits' or 'blobs'"):
+        ColorConfig(grouping="kmeans")
+    with pytest.raises(ValueError, match="occluded_ratio"):
+        ColorConfig(occluded_ratio=2.0)
+
+
+@pytest.mark.parametrize("grouping", ["fruits", "blobs"])
+def test_both_groupings_find_the_synthetic_trusses(grouping):
+    a = ColorPerceiver(ColorConfig(grouping=grouping)).find_trusses(scene())
+    assert len(a.trusses) == 2

@@ -128,6 +128,10 @@ class ColorConfig:
         for name in ("group_gap_m", "group_depth_m", "region_side_m", "region_width_m"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"ColorConfig.{name} must be > 0 m, got {getattr(self, name)}")
+        if self.grouping not in ("fruits", "blobs"):
+            raise ValueError(
+                f"ColorConfig.grouping must be 'fruits' or 'blobs', got {self.grouping!r}"
+            )
         lo, hi = self.region_above_m
         if not 0 <= lo < hi:
             raise ValueError(f"ColorConfig.region_above_m needs 0 <= low < high, got {lo}, {hi}")
