@@ -33,7 +33,12 @@ def test_no_occlusion_cuts_without_touching_leaves():
     ]
     assert "leaf_grasp_point" not in per.asked
     assert world.trusses[0].state == "binned"
-    assert o.cycle_time_s == pytest.approx(0.9, abs=0.1)  # 40 + 50 steps of 10 ms
+    # the base moves to put the cut point (y -0.15) on the cutter's side, then where the
+    # bin is in reach, and after the truss back to the working position
+    moves = [m["node"] for m in rt.channel.base_moves]
+    assert moves == ["PositionBase[truss]", "PositionBase[place]", "Back to work"]
+    # two base moves of 60 steps, cut 40 and place 50 steps, of 10 ms each
+    assert o.cycle_time_s == pytest.approx(0.6 + 0.6 + 0.9, abs=0.1)
 
 
 def test_one_leaf_grasp_lift_then_cut_place_release():
@@ -42,16 +47,22 @@ def test_one_leaf_grasp_lift_then_cut_place_release():
     o = outcome()
     assert (o.outcome, o.leaf_attempts) == ("harvested", 1)
     assert o.occlusion_ratio == pytest.approx(0.6)
-    assert actions(rt)[:5] == [
+    assert actions(rt)[:6] == [
         ("right", "grasp"),
         ("right", "lift"),
         ("left", "cut_and_grip"),
+        ("right", "release"),  # the truss is held: the leaf can go before the bin
+        ("right", "home"),
         ("left", "place"),
-        ("right", "release"),
     ]
-    # the decisions follow Algorithm 1: Q1, Q2, Q1 again, Q3
+    # the decisions follow Algorithm 1 (Q1, Q2, Q1 again, Q3), after the base moved
+    # for the truss (estimates from Q3 and Q2, then a new look from there)
     qs = [(d.node, d.question) for d in rt.decisions.decisions if d.node != "SelectTarget"]
     assert qs == [
+        ("OcclusionCheck", "occlusion"),
+        ("PositionBase", "cut_point"),
+        ("PositionBase", "leaf_grasp_point"),
+        ("PositionBase", "find_trusses"),
         ("OcclusionCheck", "occlusion"),
         ("GraspLeaf", "leaf_grasp_point"),
         ("ReEvaluate", "occlusion"),
@@ -175,12 +186,14 @@ def test_base_moves_to_next_working_position_when_none_left_in_reach():
     outs = blackboard.read("outcomes")
     assert {k: v.outcome for k, v in outs.items()} == {f"truss{i}": "harvested" for i in range(4)}
     assert outs["truss3"].rail_position == pytest.approx(0.5)
-    assert [m["position"] for m in rt.channel.base_moves] == [0.5]
+    assert [m["position"] for m in rt.channel.base_moves if m["node"] == "MoveBase"] == [0.5]
     assert blackboard.read("row_done")
 
 
 def test_ticks_never_block():
     rt, world, ex, per = fake_runtime([[0.6]], steps_per_tick=1)
+    while rt.statuses().get("GraspLeaf") != "RUNNING" and rt.clock.tick < 500:
+        rt.tick()  # the base first moves for the truss
     statuses = []
     for _ in range(12):
         rt.tick()
@@ -188,7 +201,7 @@ def test_ticks_never_block():
     # grasp takes 30 control steps: GraspLeaf is RUNNING tick after tick
     assert statuses[-1] == "RUNNING"
     assert statuses.count("RUNNING") >= 10
-    assert len(ex.submitted) == 1
+    assert [p["action"] for p in ex.submitted] == ["grasp"]
 
 
 def test_report_primitives_are_exactly_what_reached_the_executor():

@@ -21,6 +21,8 @@ key                       meaning
 ``handled``               world positions [m] of trusses dealt with (perceiver ids are not
                           stable across frames; positions are)
 ``rail_position``         the base's rail position [m]
+``work_rail``             the working position the base works from [m] (it leaves it for
+                          a truss or the bin and comes back)
 ``working_positions``     the rail positions [m] to work from, in order
 ``row_done``              every working position is done (bool)
 ========================  ===============================================================
@@ -54,6 +56,7 @@ DEFAULTS: dict[str, Any] = {
     "outcomes": {},
     "handled": [],
     "rail_position": 0.0,
+    "work_rail": 0.0,
     "working_positions": [0.0],
     "row_done": False,
 }

@@ -6,10 +6,10 @@ from typing import Any, Literal
 
 from harvest_bt.approach.primitive_fields import approach_fields
 from harvest_bt.approach.strategy import STRATEGIES, ApproachChoice
-from harvest_bt.behaviours.cut_pose import cut_approach
 from harvest_bt.behaviours.errors import SetupError
 from harvest_bt.behaviours.perceiving import PerceivingNode
 from harvest_bt.behaviours.primitive_action import NodeFailure, PrimitiveAction
+from harvest_bt.behaviours.work_pose import cut_approach_across, rounded
 from primitives.exceptions import HarvestBTError
 
 #: The stereo dual-arm paper's baseline: cut point = fruit centre + this offset [m].
@@ -32,11 +32,19 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         approach: Approach strategy, ``normal`` (the executor's default, along the
             plant-wall normal), ``candidates`` or ``templates``
             (:func:`harvest_bt.approach.choose_approach`).
-        across_peduncle: With ``normal``: send the approach that puts the blades
-            across the peduncle axis the perceiver gave
-            (:func:`harvest_bt.behaviours.cut_pose.cut_approach`; the executor's
-            default +x cannot cross a near-horizontal peduncle). False: no approach.
+        across_peduncle: Send the peduncle axis as ``cut_axis`` (the perceiver's, or
+            from the truss's geometry: cut point to the fruit centre) so the executor
+            turns the blades across it with the claws on the truss side; with
+            ``normal`` also an approach perpendicular to it, towards the plant and
+            inwards (:func:`harvest_bt.behaviours.work_pose.cut_approach_across`).
+            False: neither.
+        reach_retries: Further approaches tried when the cutter's reach ends short
+            (``collision``, ``ik_stalled``, ``unreachable``): the executor's own
+            (+x, made perpendicular to the axis), then from above.
     """
+
+    #: Reach failures after which another approach is tried.
+    RETRY_REASONS = ("collision", "ik_stalled", "unreachable")
 
     SERVICES = ("clock", "channel", "arms", "perceiver", "observe", "decisions")
 
@@ -50,8 +58,11 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         speed: float = 1.0,
         approach: str = "normal",
         across_peduncle: bool = True,
+        reach_retries: int = 2,
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
+        self.reach_retries = int(reach_retries)
+        self._alternatives: list[dict[str, Any]] = []
         self.across_peduncle = bool(across_peduncle)
         if approach not in STRATEGIES:
             raise SetupError(f"{self.name}: approach {approach!r}; valid: {list(STRATEGIES)}")
@@ -84,12 +95,14 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             point = [float(c) for c in answer.point]
         primitive["target"] = [round(c, 5) for c in point]
         self.bb.cut_point_estimated = tuple(primitive["target"])
-        if self.approach == "normal" and self.across_peduncle and self.source == "perceiver":
-            # Blades across the perceived peduncle, claws on the truss side (see
-            # harvest_bt.behaviours.cut_pose); without an axis, the executor's default.
-            approach = cut_approach(getattr(answer, "axis", None), self.arm)
-            if approach is not None:
-                primitive["approach"] = list(approach)
+        self._alternatives = []
+        axis = self._axis(answer, point, target)
+        if self.across_peduncle and axis is not None:
+            primitive["cut_axis"] = rounded(axis)
+        if self.approach == "normal" and self.across_peduncle and axis is not None:
+            primitive["approach"] = rounded(cut_approach_across(axis))
+            for alt in ([1.0, 0.0, 0.0], [0.3, 0.0, -0.954])[: max(self.reach_retries, 0)]:
+                self._alternatives.append(dict(primitive, approach=alt))
         if self.approach != "normal":
             try:
                 fields, self.last_approach = approach_fields(
@@ -104,6 +117,28 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
                 raise NodeFailure("failed", "approach", f"{self.name}: {exc}") from exc
             primitive.update(fields)
         return [primitive]
+
+    @staticmethod
+    def _axis(answer: Any, point: list[float], target: Any) -> list[float] | None:
+        """The perceived peduncle axis, else cut point -> fruit centre (horizontal part)."""
+        axis = getattr(answer, "axis", None)
+        if axis is not None:
+            return [float(c) for c in axis]
+        pos = getattr(target, "position", None)
+        if pos is None:
+            return None
+        d = [float(a) - float(b) for a, b in zip(pos, point, strict=True)]
+        d[2] = min(d[2], 0.0) * 0.3
+        n = sum(c * c for c in d) ** 0.5
+        return None if n < 1e-3 else [c / n for c in d]
+
+    def retry(self, primitive: dict[str, Any], result: Any) -> list[dict[str, Any]]:
+        """After a reach that ended short, home the cutter and try the next approach."""
+        if str(result.reason) not in self.RETRY_REASONS or not self._alternatives:
+            return []
+        nxt = self._alternatives.pop(0)
+        self.feedback_message = f"cut reach {result.reason}; trying approach {nxt['approach']}"
+        return [{"arm": self.arm, "action": "home", "speed": self.speed}, nxt]
 
     def outcome_for(self, reason: str) -> str:
         """``dropped`` and ``missed`` are outcomes of their own; the rest ``failed``."""

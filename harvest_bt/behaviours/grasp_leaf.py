@@ -1,4 +1,12 @@
-"""GraspLeaf: Q2, then the right hand grasps the occluding leaf and lifts it."""
+"""GraspLeaf: Q2, then the right hand grasps the occluding leaf and lifts it.
+
+The hand comes in edge-on, within the leaf's plane, along the midrib towards the
+hinge and inwards (:func:`harvest_bt.behaviours.work_pose.leaf_approach`), so it does
+not push the free-hinged leaf away; the lift turns the leaf about its hinge, tip up
+(:func:`~harvest_bt.behaviours.work_pose.leaf_lift_target`). The hinge is estimated
+from the perceiver's ``attachment`` pixel (where the leaf meets the stem) on the
+frame's depth; without one, straight ahead of the grasp point.
+"""
 
 from __future__ import annotations
 
@@ -9,13 +17,39 @@ from harvest_bt.approach.strategy import STRATEGIES, ApproachChoice
 from harvest_bt.behaviours.errors import SetupError
 from harvest_bt.behaviours.perceiving import PerceivingNode
 from harvest_bt.behaviours.primitive_action import NodeFailure, PrimitiveAction
+from harvest_bt.behaviours.work_pose import (
+    LEAF_LIFT_RAD,
+    assumed_hinge,
+    leaf_approach,
+    leaf_lift_target,
+    rounded,
+)
 from primitives.exceptions import HarvestBTError
 
-#: Default lift of a grasped leaf [m]: up and back towards the robot, clear of the view.
+#: Lift of a grasped leaf [m] when ``lift`` is ``offset``: up and back towards the robot.
 DEFAULT_LIFT_OFFSET = (-0.06, 0.0, 0.12)
 
 #: Default finger width to close to on a leaflet [m].
-DEFAULT_LEAF_GRIP_WIDTH = 0.004
+DEFAULT_LEAF_GRIP_WIDTH = 0.005
+
+
+def hinge_estimate(obs: Any, answer: Any) -> tuple[float, float, float] | None:
+    """The leaf's hinge from the answer's ``attachment`` pixel and the frame's depth.
+
+    Returns None when the perceiver gave no attachment or the depth there is invalid.
+    """
+    evidence = getattr(answer, "evidence", None) or {}
+    att = evidence.get("attachment") if isinstance(evidence, dict) else None
+    if att is None or obs is None or getattr(obs, "depth", None) is None:
+        return None
+    u, v = float(att[0]), float(att[1])
+    h, w = obs.depth.shape[:2]
+    if not (0 <= round(v) < h and 0 <= round(u) < w):
+        return None
+    depth = float(obs.depth[int(round(v)), int(round(u))])
+    if not (depth > 0.05 and depth < 5.0):
+        return None
+    return tuple(float(c) for c in obs.pixel_to_world(u, v, depth))
 
 
 class GraspLeaf(PrimitiveAction, PerceivingNode):
@@ -27,7 +61,10 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         name: Node name.
         arm: The arm with the hand (``right``).
         owner: Branch owning the arm; the same owner as :class:`ReleaseLeaf`.
-        lift_offset: Lift offset [m] (world frame).
+        lift_offset: Lift offset [m] (world frame), used when ``lift`` is ``offset``.
+        lift: ``hinge`` (turn the leaf about its estimated hinge by ``lift_angle``) or
+            ``offset`` (move the hand by ``lift_offset``).
+        lift_angle: Turn about the hinge [rad].
         grip_width: Finger width to close to [m].
         speed: Tool speed as a fraction of nominal, in (0, 1.25].
         approach: Approach strategy, ``normal`` (the executor's default, along the
@@ -43,6 +80,8 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         arm: str = "right",
         owner: str = "leaf",
         lift_offset: tuple[float, float, float] = DEFAULT_LIFT_OFFSET,
+        lift: str = "hinge",
+        lift_angle: float = LEAF_LIFT_RAD,
         grip_width: float = DEFAULT_LEAF_GRIP_WIDTH,
         speed: float = 1.0,
         approach: str = "normal",
@@ -55,6 +94,10 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         if len(lift_offset) != 3:
             raise SetupError(f"{self.name}: lift_offset needs 3 components [m], got {lift_offset}")
         self.lift_offset = tuple(float(c) for c in lift_offset)
+        if lift not in ("hinge", "offset"):
+            raise SetupError(f"{self.name}: lift {lift!r}; valid: ['hinge', 'offset']")
+        self.lift = lift
+        self.lift_angle = float(lift_angle)
         self.grip_width = float(grip_width)
         self.speed = float(speed)
 
@@ -80,7 +123,13 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
             "grip_width": self.grip_width,
             "speed": self.speed,
         }
-        if self.approach != "normal":
+        hinge = hinge_estimate(obs, answer)
+        hinge_source = "attachment" if hinge is not None else "assumed"
+        if hinge is None:
+            hinge = tuple(float(c) for c in assumed_hinge(point))
+        if self.approach == "normal":
+            grasp["approach"] = rounded(leaf_approach(point, hinge))
+        else:
             try:
                 fields, self.last_approach = approach_fields(
                     self.approach,
@@ -94,14 +143,13 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
                 raise NodeFailure("failed", "approach", f"{self.name}: {exc}") from exc
             grasp.update(fields)
         plan.append(grasp)
-        plan.append(
-            {
-                "arm": self.arm,
-                "action": "lift",
-                "offset": list(self.lift_offset),
-                "speed": self.speed,
-            }
-        )
+        lift: dict[str, Any] = {"arm": self.arm, "action": "lift", "speed": self.speed}
+        if self.lift == "hinge":
+            lift["target"] = rounded(leaf_lift_target(point, hinge, self.lift_angle))
+        else:
+            lift["offset"] = list(self.lift_offset)
+        plan.append(lift)
+        self.feedback_message = f"hinge {hinge_source} at {rounded(hinge, 3)}"
         return plan
 
     def on_result(self, primitive: dict[str, Any], result: Any) -> None:

@@ -14,14 +14,16 @@ from __future__ import annotations
 
 import py_trees
 
+from harvest_bt.behaviours.clock import SimTimeout
 from harvest_bt.behaviours.cut_and_grip import CutAndGrip, CutSource
 from harvest_bt.behaviours.grasp_leaf import GraspLeaf
-from harvest_bt.behaviours.home import clear_view
+from harvest_bt.behaviours.home import HomeIfAway, clear_view
 from harvest_bt.behaviours.leaf_loop import LeafLoop
 from harvest_bt.behaviours.move_base import MoveBase
 from harvest_bt.behaviours.occlusion_check import OcclusionCheck
 from harvest_bt.behaviours.outcome import RecordOutcome
 from harvest_bt.behaviours.place import Place
+from harvest_bt.behaviours.position_base import PositionBase
 from harvest_bt.behaviours.re_evaluate import ReEvaluate
 from harvest_bt.behaviours.release_leaf import ReleaseLeaf
 from harvest_bt.behaviours.safety import SafetyGuard
@@ -35,15 +37,23 @@ DEFAULT_MAX_LEAF_ATTEMPTS = 4
 #: Consecutive failed leaf attempts that skip a truss (the VR paper's protocol).
 MAX_FAILED_ATTEMPTS = 3
 
+#: Simulated time one leaf attempt may take before it counts as failed [s].
+LEAF_ATTEMPT_TIMEOUT_S = 10.0
 
-def leaf_attempt(re_evaluate: bool = True, approach: str = "normal") -> Behaviour:
+
+def leaf_attempt(
+    re_evaluate: bool = True, approach: str = "normal", timeout: float = LEAF_ATTEMPT_TIMEOUT_S
+) -> Behaviour:
     """One leaf attempt: grasp and lift the occluding leaf, then (optionally) look again.
 
     Without re-evaluation the attempt trusts the lift: it marks the cut point visible.
+    The attempt is bounded by ``timeout`` seconds of simulated time (a stalled grasp
+    is cancelled and counts as a failed attempt).
 
     Args:
         re_evaluate: Look again after the lift.
         approach: Approach strategy of the grasp (``normal``, ``candidates``, ``templates``).
+        timeout: Simulated-time bound of the attempt [s].
     """
     seq = py_trees.composites.Sequence(name="Leaf attempt", memory=True)
     seq.add_child(GraspLeaf(approach=approach))
@@ -58,7 +68,7 @@ def leaf_attempt(re_evaluate: bool = True, approach: str = "normal") -> Behaviou
                 overwrite=True,
             )
         )
-    return seq
+    return SimTimeout("Leaf attempt timeout", seq, duration=timeout)
 
 
 def pick_and_record(pick: Behaviour) -> Behaviour:
@@ -83,7 +93,11 @@ def copick_loop(
     name: str = "CoPick",
     approach: str = "normal",
 ) -> Behaviour:
-    """CoPickVLM for the current target: uncover, cut-and-grip, place, release the leaf.
+    """CoPickVLM for the current target: uncover, cut-and-grip, release the leaf, place.
+
+    Before the leaf loop the base moves so both tools reach the truss and the camera
+    looks again from there; once the truss is cut and held the hand lets the leaf go,
+    goes home, and the base moves (if needed) so the cutter reaches the bin.
 
     Args:
         max_leaf_attempts: Most leaf attempts per truss.
@@ -98,6 +112,8 @@ def copick_loop(
     seq.add_children(
         [
             OcclusionCheck(),
+            PositionBase(goal="truss", ask_cut=cut_source == "perceiver"),
+            OcclusionCheck(name="OcclusionCheck (new view)"),
             LeafLoop(
                 "Uncover",
                 leaf_attempt(re_evaluate, approach),
@@ -105,8 +121,10 @@ def copick_loop(
                 max_failed=max_failed,
             ),
             CutAndGrip(source=cut_source, approach=approach),
-            Place(),
             ReleaseLeaf(),
+            HomeIfAway(name="Hand home", arm="right"),
+            PositionBase(goal="place"),
+            Place(),
         ]
     )
     return seq
@@ -117,7 +135,16 @@ def cut_only(
 ) -> Behaviour:
     """Single-arm baseline: cut-and-grip and place, leaves left where they are."""
     seq = py_trees.composites.Sequence(name=name, memory=True)
-    seq.add_children([OcclusionCheck(), CutAndGrip(source=cut_source, approach=approach), Place()])
+    seq.add_children(
+        [
+            OcclusionCheck(),
+            PositionBase(goal="truss", with_leaf=False, ask_cut=cut_source == "perceiver"),
+            OcclusionCheck(name="OcclusionCheck (new view)"),
+            CutAndGrip(source=cut_source, approach=approach),
+            PositionBase(goal="place"),
+            Place(),
+        ]
+    )
     return seq
 
 
@@ -134,7 +161,14 @@ def harvest_row(
     truss = py_trees.composites.Sequence(name="Next truss", memory=True)
     # Arms home first, so the camera looks for the next target with them out of its
     # view (the colour perceiver takes an arm in front of a truss for a leaf).
-    truss.add_children([clear_view(), SelectTarget(arms=arms), pick_and_record(per_truss)])
+    truss.add_children(
+        [
+            clear_view(),
+            PositionBase(name="Back to work", goal="work"),
+            SelectTarget(arms=arms),
+            pick_and_record(per_truss),
+        ]
+    )
     move = py_trees.composites.Sequence(name="Next position", memory=True)
     move.add_children([clear_view(name="Home both"), MoveBase()])
     work = py_trees.composites.Selector(name="Work", memory=True)

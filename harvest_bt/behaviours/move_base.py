@@ -39,7 +39,7 @@ class MoveBase(HarvestNode):
         self._handle = None
         self.feedback_message = ""
         positions = [float(p) for p in self.bb.working_positions]
-        rail = float(self.bb.rail_position)
+        rail = float(self.bb.work_rail)
         ahead = [p for p in positions if p > rail + 1e-6]
         if not ahead:
             self.bb.row_done = True
@@ -71,6 +71,7 @@ class MoveBase(HarvestNode):
             self.bb.row_done = True
             return common.Status.FAILURE
         self.bb.rail_position = self._goal
+        self.bb.work_rail = self._goal
         self.feedback_message = f"at rail {self._goal:+.2f} m"
         return common.Status.SUCCESS
 

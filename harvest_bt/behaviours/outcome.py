@@ -35,7 +35,7 @@ def record_outcome(bb: Any, now: float, outcome: str, reason: str) -> TrussOutco
         cycle_time_s=round(now - float(bb.target_started), 4),
         cut_point_estimated=bb.cut_point_estimated,
         occlusion_ratio=first,
-        rail_position=float(bb.rail_position),
+        rail_position=float(bb.work_rail),
     )
     outcomes = dict(bb.outcomes)
     key = record.id

@@ -79,6 +79,10 @@ class PrimitiveAction(HarvestNode):
         """The truss outcome when a primitive fails with ``reason``."""
         return "failed"
 
+    def retry(self, primitive: dict[str, Any], result: Any) -> list[dict[str, Any]]:
+        """Primitives to try instead after ``primitive`` failed (empty: the node fails)."""
+        return []
+
     # --------------------------------------------------------------- lifecycle
     def initialise(self) -> None:
         """Acquire the arm, plan and send the first primitive (or wait for the arm)."""
@@ -161,6 +165,13 @@ class PrimitiveAction(HarvestNode):
                 return self.fail(self._failure.outcome, self._failure.reason, self._failure.message)
             return common.Status.RUNNING
         reason = str(result.reason)
+        again = self.retry(record.json if record else {}, result)
+        if again:
+            self._queue = list(again) + self._queue
+            self._send_next()
+            if self._failure is not None:
+                return self.fail(self._failure.outcome, self._failure.reason, self._failure.message)
+            return common.Status.RUNNING
         action = record.json.get("action", "?") if record else "?"
         detail = getattr(result, "detail", "") or ""
         message = f"{self.arm} {action}: {reason}" + (f" ({detail})" if detail else "")

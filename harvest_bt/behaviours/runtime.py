@@ -68,7 +68,9 @@ class TreeRuntime:
         self.arms = ArmRegistry(self.channel)
         self.decisions = DecisionLog(self.clock)
         positions = list(working_positions) if working_positions else [0.0]
-        blackboard.reset(working_positions=positions, rail_position=positions[0])
+        blackboard.reset(
+            working_positions=positions, rail_position=positions[0], work_rail=positions[0]
+        )
         self.tree = py_trees.trees.BehaviourTree(root)
         self.snapshot = py_trees.visitors.SnapshotVisitor()
         self.tree.visitors.append(self.snapshot)

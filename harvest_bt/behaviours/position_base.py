@@ -1,0 +1,196 @@
+"""PositionBase: slide the base to where the current step works best, then look again.
+
+Three goals:
+
+- ``truss``: before working on the target, the rail position of
+  :func:`harvest_bt.behaviours.work_pose.rail_for_truss` (cut point on the cutter's
+  side, or between cut point and occluding leaf so both tools reach). The cut point
+  and leaf are estimated on a fresh frame (Q3 and, when occluded, Q2; the truss's own
+  position when perception cannot answer). The head camera rides with the base, so
+  after the move the node looks again (``find_trusses``) and replaces ``target`` by
+  the truss seen nearest to where the old one was.
+- ``place``: the nearest rail position from which the left arm's workspace holds the
+  place (the bin) with a margin; nothing when it already does.
+- ``work``: back to the working position (``work_rail``), so the camera sees the
+  whole stretch of row again.
+
+The base moves through the executor's ``move_base`` (the channel's ``move_base``).
+A base move the executor refuses or fails leaves the base where it is: the node still
+succeeds (the arms try from there) and says why in its feedback.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+from py_trees import common
+
+from harvest_bt.behaviours.errors import SetupError
+from harvest_bt.behaviours.perceiving import PerceivingNode
+from harvest_bt.behaviours.work_pose import rail_for_truss
+from primitives.exceptions import HarvestBTError
+
+Goal = Literal["truss", "place", "work"]
+GOALS: tuple[str, ...] = ("truss", "place", "work")
+
+#: Moves shorter than this are not made [m].
+MIN_MOVE_M = 0.01
+#: Keep the place this far inside the arm's workspace box along y [m].
+PLACE_MARGIN_M = 0.05
+#: After the move, a truss seen within this of the old target is the target [m].
+RELOOK_MATCH_M = 0.12
+
+
+class PositionBase(PerceivingNode):
+    """Move the base for the next step (``truss``, ``place`` or ``work``).
+
+    Args:
+        name: Node name; default ``PositionBase[<goal>]``.
+        goal: ``truss``, ``place`` or ``work``.
+        arm: Arm whose workspace holds the place (goal ``place``).
+        place: Named place in the robot profile (goal ``place``).
+        max_rail: Highest rail position the base is sent to [m] (None: the profile's
+            rail range). With the arms home, the default scene's bin stops the left
+            arm beyond about 0.21 m.
+        speed: Base speed as a fraction of nominal, in (0, 1].
+        with_leaf: Goal ``truss``: leave room for the right hand at an occluding leaf
+            (False for a tree that leaves leaves alone).
+        ask_cut: Goal ``truss``: ask the perceiver for the cut point (False: use the
+            truss's position, for trees that do not ask Q3).
+    """
+
+    SERVICES = ("clock", "channel", "perceiver", "observe", "decisions")
+
+    def __init__(
+        self,
+        name: str | None = None,
+        goal: Goal = "truss",
+        arm: str = "left",
+        place: str = "bin",
+        max_rail: float | None = 0.2,
+        speed: float = 1.0,
+        with_leaf: bool = True,
+        ask_cut: bool = True,
+    ) -> None:
+        if goal not in GOALS:
+            raise SetupError(f"PositionBase: goal {goal!r}; valid goals: {list(GOALS)}")
+        super().__init__(name or f"PositionBase[{goal}]")
+        self.goal = goal
+        self.arm = arm
+        self.place = place
+        self.max_rail = max_rail
+        self.speed = float(speed)
+        self.with_leaf = bool(with_leaf)
+        self.ask_cut = bool(ask_cut)
+        self._handle: Any = None
+        self._rail_goal = 0.0
+
+    # ---------------------------------------------------------------- geometry
+    def _profile(self) -> Any:
+        profile = self.services.get("profile")
+        if profile is None:
+            from primitives.profile import RobotProfile
+
+            profile = RobotProfile.default()
+            self.services["profile"] = profile
+        return profile
+
+    def _clamp(self, rail: float) -> float:
+        lo, hi = self._profile().rail_range
+        if self.max_rail is not None:
+            hi = min(hi, self.max_rail)
+        return float(min(max(rail, lo), hi))
+
+    def _estimate(self, question: str, obs: Any) -> Any:
+        try:
+            return self.ask(question, obs, self.bb.target)
+        except HarvestBTError:
+            return None
+
+    def goal_rail(self) -> float | None:
+        """The rail position to go to, or None to stay."""
+        rail = float(self.bb.rail_position)
+        if self.goal == "work":
+            return float(self.bb.work_rail)
+        if self.goal == "place":
+            profile = self._profile()
+            y = float(profile.places[self.place][1])
+            lo, hi = profile.arm(self.arm).workspace_at(0.0)
+            need_lo = y - (hi[1] - PLACE_MARGIN_M)
+            need_hi = y - (lo[1] + PLACE_MARGIN_M)
+            if need_lo <= rail <= need_hi:
+                return None
+            return need_lo if rail < need_lo else need_hi
+        target = self.bb.target
+        if target is None:
+            return None
+        obs = self.observe()
+        cut = self._estimate("cut_point", obs) if self.ask_cut else None
+        cut_y = float(cut.point[1]) if cut is not None else float(target.position[1])
+        leaf_y = None
+        if self.with_leaf and self.bb.occluded:
+            leaf = self._estimate("leaf_grasp_point", obs)
+            leaf_y = float(leaf.point[1]) if leaf is not None else cut_y
+        return rail_for_truss(cut_y, leaf_y)
+
+    # ---------------------------------------------------------------- lifecycle
+    def initialise(self) -> None:
+        """Choose the rail position and start the base towards it."""
+        self._handle = None
+        self.feedback_message = ""
+        goal = self.goal_rail()
+        if goal is None:
+            self.feedback_message = "base stays"
+            return
+        goal = self._clamp(goal)
+        if abs(goal - float(self.bb.rail_position)) < MIN_MOVE_M:
+            self.feedback_message = "base stays"
+            return
+        self._rail_goal = goal
+        try:
+            self._handle = self.service("channel").move_base(goal, node=self.name, speed=self.speed)
+        except HarvestBTError as exc:
+            self.feedback_message = f"base stays: {exc}"
+
+    def update(self) -> common.Status:
+        """Poll the base; on arrival look again (goal ``truss``)."""
+        if self._handle is None:
+            return common.Status.SUCCESS
+        result = self.service("channel").poll(self._handle)
+        if str(result.status) == "running":
+            return common.Status.RUNNING
+        self._handle = None
+        executor = self.service("channel").executor
+        rail_now = getattr(executor, "rail_position", None)
+        if str(result.status) != "succeeded":
+            self.feedback_message = f"base stays: {result.reason}"
+            if callable(rail_now):
+                self.bb.rail_position = float(rail_now())
+            return common.Status.SUCCESS
+        self.bb.rail_position = self._rail_goal
+        self.feedback_message = f"at rail {self._rail_goal:+.3f} m"
+        if self.goal == "truss":
+            self._relook()
+        return common.Status.SUCCESS
+
+    def _relook(self) -> None:
+        """The camera moved with the base: find the target again in the new view."""
+        old = self.bb.target
+        try:
+            found = self.ask("find_trusses", self.observe())
+        except HarvestBTError as exc:
+            self.feedback_message += f"; target not seen again ({exc})"
+            return
+        near = [(math.dist(t.position, old.position), t) for t in found.trusses]
+        near = [(d, t) for d, t in near if d <= RELOOK_MATCH_M]
+        if not near:
+            self.feedback_message += "; target not seen again, kept"
+            return
+        self.bb.target = min(near, key=lambda item: item[0])[1]
+
+    def terminate(self, new_status: common.Status) -> None:
+        """Stop the base when preempted."""
+        if new_status == common.Status.INVALID and self._handle is not None:
+            self.service("channel").cancel(self._handle)
+            self._handle = None

@@ -1,0 +1,145 @@
+"""Where the base stands and how the tools come in for one truss (pure geometry).
+
+Measured on the project's robot (MuJoCo + mink, approach along +x at x = 0.45 m): the
+right hand reaches rail-relative y <= -0.15 m and the left cutter y >= +0.15 m; with
+the tool pointing *inwards* (right hand towards +y, cutter towards -y) the right hand
+reaches up to y = +0.05 m and the cutter down to y = -0.05 m. A leaf and the cut point
+it hides lie at about the same y (same plant), so for an occluded truss the base
+stands between them and both tools come in inwards; for a clear one the base puts the
+cut point on the cutter's side.
+
+A leaf is pinched edge-on: the hand comes in within the leaf's plane (from the tip's
+side, along the midrib and inwards), so the fingers close across the blade; it is
+then lifted by turning it about its hinge at the stem, which raises the tip and swings
+it away from the cut region below.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+#: Rail-relative y of a clear truss's cut point [m] (on the cutter's side).
+CLEAR_CUT_Y = 0.15
+#: Most rail-relative y of the leaf grasp point for the right hand [m] ...
+LEAF_MAX_Y = 0.02
+#: ... and least rail-relative y of the cut point for the cutter [m].
+CUT_MIN_Y = -0.02
+#: Upward component of the leaf approach (before normalising) [1].
+LEAF_APPROACH_UP = 0.15
+#: Turn of a grasped leaf about its hinge [rad].
+LEAF_LIFT_RAD = 0.5
+#: Horizontal distance of an assumed hinge from the grasp point when none is known [m].
+DEFAULT_HINGE_DISTANCE_M = 0.12
+
+
+def _unit(v: Sequence[float]) -> np.ndarray:
+    a = np.asarray(v, dtype=float)
+    n = float(np.linalg.norm(a))
+    if not (n > 1e-9 and math.isfinite(n)):
+        raise ValueError(f"vector {list(a)} has no direction")
+    return a / n
+
+
+def rail_for_truss(
+    cut_y: float, leaf_y: float | None = None, rail_range: tuple[float, float] = (-2.0, 2.0)
+) -> float:
+    """The base's rail position [m] for a truss whose cut point lies at world ``cut_y``.
+
+    Args:
+        cut_y: World y of the cut point (estimated) [m].
+        leaf_y: World y of the occluding leaf's grasp point [m], or None (clear).
+        rail_range: Allowed rail positions [m].
+
+    Returns:
+        Clear truss: ``cut_y - CLEAR_CUT_Y``. Occluded: midway between cut point and
+        leaf, moved so the leaf stays within :data:`LEAF_MAX_Y` of the base for the
+        right hand and the cut point within :data:`CUT_MIN_Y` for the cutter (the
+        cutter's bound wins when both cannot hold).
+    """
+    if leaf_y is None:
+        rail = cut_y - CLEAR_CUT_Y
+    else:
+        rail = 0.5 * (cut_y + leaf_y)
+        rail = max(rail, leaf_y - LEAF_MAX_Y)
+        rail = min(rail, cut_y - CUT_MIN_Y)
+    return float(min(max(rail, rail_range[0]), rail_range[1]))
+
+
+def leaf_approach(point: Sequence[float], hinge: Sequence[float] | None) -> np.ndarray:
+    """Approach of the right hand onto a leaf at ``point`` whose hinge is at ``hinge``.
+
+    Within the leaf's assumed plane (midrib and the horizontal across it): along the
+    midrib towards the hinge and inwards (+y) at 45 degrees, a little upwards.
+
+    Args:
+        point: Grasp point on the leaf [m].
+        hinge: Estimated hinge (petiole base, at the stem) [m], or None: the stem is
+            assumed straight ahead (+x) of the grasp point.
+    """
+    p = np.asarray(point, dtype=float)
+    if hinge is None:
+        m = np.array([1.0, 0.0, 0.0])
+    else:
+        m = np.asarray(hinge, dtype=float) - p
+        m[2] = 0.0
+        m = _unit(m) if np.linalg.norm(m) > 1e-3 else np.array([1.0, 0.0, 0.0])
+    side = np.array([-m[1], m[0], 0.0])
+    if side[1] < 0:
+        side = -side
+    return _unit(m + side + np.array([0.0, 0.0, LEAF_APPROACH_UP]))
+
+
+def assumed_hinge(point: Sequence[float]) -> np.ndarray:
+    """A hinge for a leaf whose attachment was not seen: straight ahead, a little higher."""
+    p = np.asarray(point, dtype=float)
+    return p + np.array([DEFAULT_HINGE_DISTANCE_M, 0.0, 0.06])
+
+
+def leaf_lift_target(
+    point: Sequence[float], hinge: Sequence[float], angle: float = LEAF_LIFT_RAD
+) -> np.ndarray:
+    """Where the grasp point goes when the leaf turns by ``angle`` about its hinge, tip up.
+
+    The hinge axis is taken horizontal and across the hinge-to-point direction.
+    """
+    p = np.asarray(point, dtype=float)
+    h = np.asarray(hinge, dtype=float)
+    r = p - h
+    k = np.cross(r, [0.0, 0.0, 1.0])
+    if np.linalg.norm(k) < 1e-6:
+        return p + np.array([0.0, 0.0, 0.1])
+    k = _unit(k)
+
+    def turn(t: float) -> np.ndarray:
+        return h + r * math.cos(t) + np.cross(k, r) * math.sin(t) + k * (k @ r) * (1 - math.cos(t))
+
+    a, b = turn(angle), turn(-angle)
+    return a if a[2] >= b[2] else b
+
+
+def cut_approach_across(
+    axis: Sequence[float], inward: float = 0.6, down: float = 0.3
+) -> np.ndarray:
+    """The cutter's approach perpendicular to the peduncle ``axis`` (stem to truss).
+
+    Among the directions perpendicular to the axis, the one that goes most towards the
+    plant (+x), inwards for the left arm (-y, weight ``inward``) and from above
+    (-z, weight ``down``).
+    """
+    a = _unit(axis)
+    e1 = np.cross(a, [0.0, 0.0, 1.0])
+    e1 = _unit(e1) if np.linalg.norm(e1) > 0.2 else np.array([1.0, 0.0, 0.0])
+    e1 = _unit(e1 - (e1 @ a) * a)
+    e2 = np.cross(a, e1)
+    th = np.linspace(0.0, 2 * math.pi, 72, endpoint=False)
+    z = np.cos(th)[:, None] * e1 + np.sin(th)[:, None] * e2
+    score = z[:, 0] - inward * z[:, 1] - down * z[:, 2]
+    return z[int(np.argmax(score))]
+
+
+def rounded(v: Sequence[float], digits: int = 4) -> list[float]:
+    """A JSON-ready list of floats."""
+    return [round(float(c), digits) for c in v]
