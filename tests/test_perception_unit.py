@@ -266,3 +266,15 @@ def test_config_validates_with_choices():
 def test_both_groupings_find_the_synthetic_trusses(grouping):
     a = ColorPerceiver(ColorConfig(grouping=grouping)).find_trusses(scene())
     assert len(a.trusses) == 2
+
+
+def test_robot_fingers_are_not_leaves():
+    """The hand's orange fingers sit inside the paper's leaf hue range; they do not occlude."""
+    p = ColorPerceiver()
+    obs = scene(leaf_depth=None)
+    t = p.find_trusses(obs).trusses[0]
+    cv2.rectangle(obs.rgb, (300, 240), (345, 282), (204, 140, 25), -1)
+    obs.depth[240:283, 300:346] = 0.5
+    p.forget()
+    a = p.occlusion(obs, t)
+    assert not a.occluded and a.ratio == 0.0

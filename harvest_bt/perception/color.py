@@ -268,7 +268,10 @@ class ColorPerceiver:
         hsv = crop.hsv
         ped = c.peduncle.mask(hsv) & ~crop.red
         stem = c.stem.mask(hsv) & ~crop.red
-        leaf = refine(crop.leafish & ~ped & ~stem, 3, 5)
+        other = np.zeros_like(ped)
+        for band in c.not_leaf:
+            other |= band.mask(hsv)
+        leaf = refine(crop.leafish & ~ped & ~stem & ~other, 3, 5)
         crop.roi = _Roi(crop.box, leaf, ped & ~leaf, stem, crop.depth, crop.valid, crop.red)
         return crop.roi
 

@@ -18,6 +18,8 @@ class ColorConfig:
         peduncle: HSV band of peduncle and rachis (dark green: inside the paper's leaf
             hue range, told apart by lower saturation and value); removed from leaves.
         stem: HSV band of the main stem (brown); removed from leaves.
+        not_leaf: Other bands inside the paper's leaf hue range removed from leaves:
+            by default the robot hand's saturated orange fingers.
         min_fruit_px: Smallest red component kept in [px].
         min_leaf_px: Smallest leaf component kept in [px].
         min_truss_px: Smallest truss (all its red pixels) find_trusses reports in [px].
@@ -80,6 +82,7 @@ class ColorConfig:
     leaf: HueBand = LEAF_BAND
     peduncle: HueBand = field(default_factory=lambda: HueBand(30, 46, 40, 40, 186, 135))
     stem: HueBand = field(default_factory=lambda: HueBand(10, 30, 60, 35, 255, 125))
+    not_leaf: tuple[HueBand, ...] = (HueBand(10, 28, 200, 150),)
     min_fruit_px: int = 30
     min_leaf_px: int = 60
     min_truss_px: int = 150
