@@ -111,9 +111,9 @@ def copick_loop(
     seq = py_trees.composites.Sequence(name=name, memory=True)
     seq.add_children(
         [
-            OcclusionCheck(),
+            OcclusionCheck(reuse_frame=True),
             PositionBase(goal="truss", ask_cut=cut_source == "perceiver"),
-            OcclusionCheck(name="OcclusionCheck (new view)"),
+            OcclusionCheck(name="OcclusionCheck (new view)", reuse_frame=True),
             LeafLoop(
                 "Uncover",
                 leaf_attempt(re_evaluate, approach),
@@ -137,9 +137,9 @@ def cut_only(
     seq = py_trees.composites.Sequence(name=name, memory=True)
     seq.add_children(
         [
-            OcclusionCheck(),
+            OcclusionCheck(reuse_frame=True),
             PositionBase(goal="truss", with_leaf=False, ask_cut=cut_source == "perceiver"),
-            OcclusionCheck(name="OcclusionCheck (new view)"),
+            OcclusionCheck(name="OcclusionCheck (new view)", reuse_frame=True),
             CutAndGrip(source=cut_source, approach=approach),
             PositionBase(goal="place"),
             Place(),

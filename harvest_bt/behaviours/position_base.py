@@ -125,7 +125,9 @@ class PositionBase(PerceivingNode):
         target = self.bb.target
         if target is None:
             return None
-        obs = self.observe()
+        obs = self.bb.observation  # the frame Q1 was just asked on (nothing moved since)
+        if obs is None:
+            obs = self.observe()
         cut = self._estimate("cut_point", obs) if self.ask_cut else None
         cut_y = float(cut.point[1]) if cut is not None else float(target.position[1])
         leaf_y = None
@@ -177,8 +179,10 @@ class PositionBase(PerceivingNode):
     def _relook(self) -> None:
         """The camera moved with the base: find the target again in the new view."""
         old = self.bb.target
+        obs = self.observe()
+        self.bb.observation = obs
         try:
-            found = self.ask("find_trusses", self.observe())
+            found = self.ask("find_trusses", obs)
         except HarvestBTError as exc:
             self.feedback_message += f"; target not seen again ({exc})"
             return

@@ -113,7 +113,7 @@ class SelectTarget(PerceivingNode):
         self.bb.target_started = self.service("clock").now()
         for key, value in (
             ("occlusion", None),
-            ("observation", None),
+            ("observation", obs),  # the next look may reuse this frame (nothing moved)
             ("occlusion_first", None),
             ("occluded", False),
             ("leaf_attempts", 0),
