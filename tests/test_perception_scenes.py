@@ -93,6 +93,23 @@ def test_color_row_of_three_plants(seed):
         assert p.occlusion(obs, ref).occluded == (t.difficulty != "easy"), t.id
 
 
+@pytest.mark.parametrize("seed", SEEDS)
+def test_color_sees_a_lifted_leaf(seed):
+    """After the occluding leaf is lifted the cut point is clear and found."""
+    scene, data, cam, _ = _setup(seed, "hard")
+    truth = scene.manifest.trusses[0]
+    for leaf in truth.occluding_leaves:
+        j = scene.model.joint(scene.manifest.leaf(leaf).hinge)
+        data.qpos[j.qposadr[0]] = 1.3  # test set-up only: the leaf held up
+    mujoco.mj_forward(scene.model, data)
+    obs = cam.observe(data)
+    p = ColorPerceiver()
+    ref = _ref(p, obs, truth)
+    assert not p.occlusion(obs, ref).occluded
+    cut = p.cut_point(obs, ref)
+    assert 1e3 * np.linalg.norm(np.asarray(cut.point) - np.asarray(truth.cut_point)) < 8.0
+
+
 def test_color_cut_point_hard_with_leaves_hidden():
     scene, data, cam, _ = _setup(0, "hard")
     truth = scene.manifest.trusses[0]
