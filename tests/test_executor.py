@@ -501,3 +501,38 @@ def test_tilted_leaf_pinched_near_its_tip_is_clamped_and_lifted():
     r = _run(ex, ex.submit({"arm": "right", "action": "lift", "target": np.round(up, 3).tolist()}))
     assert r.ok, r
     assert abs(float(ex.data.qpos[hinge.qposadr[0]]) - q0) > 0.25  # it turned on the hinge
+
+
+def _held_example_leaf():
+    scene, ex = _default_scene_executor()
+    steps = _example()
+    assert _run(ex, ex.submit(steps["to_plant2"])).ok
+    assert _run(ex, ex.submit(steps["pinch_leaf"])).ok
+    return ex, ex.model.joint("plant2/leaf1/hinge")
+
+
+def test_lift_straight_up_turns_the_leaf_on_its_hinge():
+    ex, hinge = _held_example_leaf()
+    q0 = float(ex.data.qpos[hinge.qposadr[0]])
+    r = _run(ex, ex.submit({"arm": "right", "action": "lift", "offset": [0.0, 0.0, 0.1]}))
+    assert r.ok and r.held == "plant2/leaf1", r
+    assert float(ex.data.qpos[hinge.qposadr[0]]) - q0 > 0.3
+    assert ex.holds.weld_error("right") < 0.005  # the hand followed the leaf's arc
+
+
+def test_pulling_a_leaf_past_its_hinge_range_tears_it():
+    ex, hinge = _held_example_leaf()
+    q = float(ex.data.qpos[hinge.qposadr[0]])
+    turn = -(q - float(hinge.range[0]) + 0.3)  # pushed down, 0.3 rad past its range
+    anchor, axis = ex.data.xanchor[hinge.id].copy(), ex.data.xaxis[hinge.id].copy()
+    r0 = ex.data.site_xpos[ex.ik.arms["right"].site] - anchor
+    sign = 1.0
+    for s in (1.0, -1.0):  # the sense that raises the tip
+        probe = r0 * np.cos(0.1) + s * np.cross(axis, r0) * np.sin(0.1)
+        if probe[2] > r0[2]:
+            sign = s
+    end = anchor + r0 * np.cos(turn) + sign * np.cross(axis, r0) * np.sin(turn)
+    end += axis * (axis @ r0) * (1 - np.cos(turn))
+    r = _run(ex, ex.submit({"arm": "right", "action": "lift", "target": np.round(end, 3).tolist()}))
+    assert r.reason is Reason.LEAF_OVERSTRETCHED, r
+    assert r.held is None

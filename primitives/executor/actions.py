@@ -24,7 +24,7 @@ from primitives.executor.arm import (
 )
 from primitives.executor.geometry import point_body_distance, point_geom_distance
 from primitives.executor.result import Reason
-from primitives.executor.trajectory import min_jerk
+from primitives.executor.trajectory import CartesianPlan, make_segment, min_jerk
 
 Outcome = tuple[Reason, str]
 Action = Generator[None, None, Outcome]
@@ -73,6 +73,8 @@ PLACE_CLEARANCE_M: float = 0.03
 RETREAT_M: float = 0.08
 #: Time a released body is given to land [s].
 SETTLE_AFTER_RELEASE_S: float = 1.0
+#: Largest turn of a held leaf about its hinge per chord of a lift [rad].
+ARC_STEP_RAD: float = 0.35
 #: A leaf hinge this far past its range [rad] counts as overstretched ...
 LEAF_OVERSTRETCH_RAD: float = 0.05
 #: ... as does the held leaf lagging this far behind the hand's weld [m].
@@ -245,8 +247,11 @@ def _leaf_overstretched(ctx: ArmContext) -> bool:
 def run_lift(ctx: ArmContext, p: Any) -> Action:
     """Move the tool (and what it holds) by ``offset`` or to ``target``.
 
-    A held leaf bends on its hinge; pulled past the hinge range by more than
-    :data:`LEAF_OVERSTRETCH_RAD` (or lagging the weld by :data:`WELD_STRETCH_M`) it
+    A held leaf bends on its hinge, and the hand yields to it (as a compliant
+    wrist would): the tool follows the circle the pinch point can move on about the
+    hinge, to the angle of the asked end point (:func:`_leaf_arc`), in chords of at
+    most :data:`ARC_STEP_RAD`. Pulled past the hinge range by more than
+    :data:`LEAF_OVERSTRETCH_RAD` (or lagging the hold by :data:`WELD_STRETCH_M`) it
     tears: the hand lets go, the arm stops and the result is ``leaf_overstretched``.
     """
     p0, q0 = ctx.command_pose()
@@ -254,7 +259,11 @@ def run_lift(ctx: ArmContext, p: Any) -> Action:
         target = ctx.tool_pose()[0] + np.asarray(p.offset, dtype=float)
     else:
         target = ctx.world_point(p.target, p.frame)
-    reach = ctx.reach_to(target, q0, p.speed)
+    arc = _leaf_arc(ctx, p0, target)
+    if arc is not None:
+        reach = ctx.follow(_arc_plan(ctx, arc, q0, p.speed))
+    else:
+        reach = ctx.reach_to(target, q0, p.speed)
     try:
         while True:
             next(reach)
@@ -270,6 +279,49 @@ def run_lift(ctx: ArmContext, p: Any) -> Action:
     except StopIteration as stop:
         status = stop.value
     return _reach_failed(status) or (Reason.OK, "")
+
+
+def _leaf_arc(ctx: ArmContext, start: np.ndarray, target: np.ndarray) -> list[np.ndarray] | None:
+    """Points on the held leaf's hinge circle from ``start`` to ``target``'s angle.
+
+    None when the arm holds no hinged body. The circle is about the hinge axis
+    through the pinch point; the angle is that of ``target`` projected on the circle's
+    plane, so an offset straight up turns the leaf up by the angle it subtends.
+    """
+    ex = ctx.ex
+    body = ex.holds.held[ctx.arm]
+    hinges = ex.hinges_of(body) if body is not None else []
+    if not hinges:
+        return None
+    j = hinges[0]
+    anchor = ex.data.xanchor[j].copy()
+    axis = ex.data.xaxis[j] / np.linalg.norm(ex.data.xaxis[j])
+    r0 = np.asarray(start, float) - anchor
+    along = float(r0 @ axis)
+    u = r0 - along * axis
+    radius = float(np.linalg.norm(u))
+    d = np.asarray(target, float) - anchor
+    w = d - float(d @ axis) * axis
+    if radius < 1e-3 or float(np.linalg.norm(w)) < 1e-6:
+        return None
+    phi = float(np.arctan2(axis @ np.cross(u, w), u @ w))
+    n = max(int(np.ceil(abs(phi) / ARC_STEP_RAD)), 1)
+    points = []
+    for k in range(1, n + 1):
+        a = phi * k / n
+        rot = u * np.cos(a) + np.cross(axis, u) * np.sin(a)
+        points.append(anchor + along * axis + rot)
+    return points
+
+
+def _arc_plan(ctx: ArmContext, points: list[np.ndarray], quat: np.ndarray, speed: float) -> Any:
+    """A plan through ``points`` (chords) holding the tool orientation ``quat``."""
+    profile = ctx.ex.speed_profile(ctx.arm, speed)
+    start, _ = ctx.command_pose()
+    segments = []
+    for a, b in zip([start, *points[:-1]], points, strict=True):
+        segments.append(make_segment(a, b, quat, quat, points[-1], profile))
+    return CartesianPlan(segments)
 
 
 def run_release(ctx: ArmContext, p: Any) -> Action:
