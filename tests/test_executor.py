@@ -329,6 +329,9 @@ def test_execute_cli_harvests_the_example(tmp_path):
     report = tmp_path / "report.json"
     assert main(["execute", str(example), "--report", str(report)]) == 0
     rep = json.loads(report.read_text())
+    from harvest_bt.report import Report
+
+    Report.model_validate(rep)  # the published report schema's model
     outcome = {t["id"]: t["outcome"] for t in rep["trusses"]}
     assert outcome["plant2/truss1"] == "harvested"
     assert [p["status"] for p in rep["primitives"]] == ["succeeded"] * 8
