@@ -13,12 +13,27 @@ import argparse
 
 import py_trees
 
-from harvest_bt.behaviours import CutAndGrip, OcclusionCheck, Place, TreeRuntime, harvest_row
+from harvest_bt.behaviours import (
+    CutAndGrip,
+    OcclusionCheck,
+    Place,
+    PositionBase,
+    TreeRuntime,
+    harvest_row,
+)
 
 
 def single_arm_tree() -> py_trees.behaviour.Behaviour:
     pick = py_trees.composites.Sequence("Cut where seen", memory=True)
-    pick.add_children([OcclusionCheck(), CutAndGrip(), Place()])
+    pick.add_children(
+        [
+            OcclusionCheck(),
+            PositionBase(goal="truss", with_leaf=False),  # cut point on the cutter's side
+            CutAndGrip(),
+            PositionBase(goal="place"),  # the bin within the left arm's reach
+            Place(),
+        ]
+    )
     return harvest_row(pick, arms=("left",), name="single_arm_custom")
 
 

@@ -23,6 +23,7 @@ from harvest_bt.behaviours.move_base import MoveBase
 from harvest_bt.behaviours.occlusion_check import OcclusionCheck
 from harvest_bt.behaviours.outcome import RecordOutcome
 from harvest_bt.behaviours.place import Place
+from harvest_bt.behaviours.position_base import PositionBase
 from harvest_bt.behaviours.primitive_action import NodeFailure, PrimitiveAction
 from harvest_bt.behaviours.re_evaluate import ReEvaluate
 from harvest_bt.behaviours.release_leaf import ReleaseLeaf
@@ -43,6 +44,7 @@ __all__ = [
     "Home",
     "LeafLoop",
     "MoveBase",
+    "PositionBase",
     "NodeFailure",
     "OcclusionCheck",
     "Place",
