@@ -107,8 +107,10 @@ def test_recording_of_the_episode_has_the_expected_entities(easy_run):
 
 
 @pytest.mark.xfail(
-    reason="measured: the right hand does not get a leaf up (grasp ends 'collision' 2-450 mm "
-    "short, or 'missed' after pushing the leaf 68 mm away), see docs/integration_notes.md",
+    reason="measured (colour, 20 seeds per class): moderate 0/20 (11 skipped after 3 failed "
+    "leaf attempts, 6 joint limit, 2 arm-arm contact, 1 cut_blocked), hard 0/20 (17 skipped "
+    "after 3 failed leaf attempts): leaf grasps end unreachable/collision/missed, see "
+    "docs/integration_notes.md section 6",
     strict=False,
 )
 @pytest.mark.parametrize("difficulty", ["moderate", "hard"])
