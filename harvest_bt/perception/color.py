@@ -580,7 +580,7 @@ class ColorPerceiver:
     # -- Q3 -------------------------------------------------------------------------
 
     def _strand(self, obs: Observation, roi: _Roi, g: Group) -> NDArray[np.bool_] | None:
-        """The peduncle/rachis strand: the peduncle component reaching nearest the fruit."""
+        """The truss's peduncle/rachis strand (a component of peduncle-coloured pixels)."""
         c = self.config
         # Near the fruit's depth (the peduncle sits above the fruit, so a little nearer
         # to a camera looking down), and not inside a leaf (leaf midribs share the
@@ -595,11 +595,18 @@ class ColorPerceiver:
             g.box[2] - roi.box[0],
             g.box[3] - roi.box[1],
         )
-        best, best_d = None, np.inf
+        # The truss's own strand runs among its fruit (the rachis) and up out of them
+        # (the peduncle): most pixels inside the fruit box, preferring strands that
+        # reach above it; else the strand nearest the box.
+        inside = labels[max(0, gb[1]) : gb[3], max(0, gb[0]) : gb[2]]
+        counts = np.bincount(inside.ravel(), minlength=len(labels) and int(labels.max()) + 1)
+        best, best_key = None, None
         for b in blobs:
+            n_in = int(counts[b.label]) if b.label < len(counts) else 0
             d = max(0, gb[1] - b.box[3]) + max(0, b.box[0] - gb[2], gb[0] - b.box[2])
-            if d < best_d:
-                best, best_d = b, d
+            key = (n_in * (2 if b.box[1] < gb[1] else 1), -d)
+            if best_key is None or key > best_key:
+                best, best_key = b, key
         return None if best is None else labels == best.label
 
     def _stem_axis(self, obs: Observation, roi: _Roi, g: Group) -> NDArray[np.float64] | None:
