@@ -192,7 +192,8 @@ class ColorPerceiver:
         red = refine(self.config.red.mask(hsv), k, k + 2) & valid
         leafish = self.config.leaf.mask(hsv)
         if self.config.grouping == "fruits":
-            groups = fruit_groups(self.config, obs, red, depth, scale, origin)
+            strands = rachises(self.config, obs, hsv, leafish, depth, scale) if split else None
+            groups = fruit_groups(self.config, obs, red, depth, scale, origin, strands)
         else:
             strands = rachises(self.config, obs, hsv, leafish, depth, scale) if split else None
             groups = blob_groups(

@@ -71,6 +71,8 @@ class ColorConfig:
         grouping: ``fruits`` (3D clusters of fruit, the default) or ``blobs`` (red
             blobs joined in the image, split between rachis strands).
         fruit_link_m: Fruit centres closer than this belong to one truss in [m].
+        min_fruit_per_rachis: A cluster is split between rachises only when each
+            part keeps at least this many fruit.
         fruit_min_radius_m: Smallest visible fruit radius counted as a fruit in [m].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
@@ -120,6 +122,7 @@ class ColorConfig:
     rachis_join_m: float = 0.03
     grouping: str = "fruits"
     fruit_link_m: float = 0.08
+    min_fruit_per_rachis: int = 2
     fruit_min_radius_m: float = 0.008
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2

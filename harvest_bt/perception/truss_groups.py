@@ -198,6 +198,7 @@ def fruit_groups(
     depth: NDArray[np.float32],
     scale: int,
     origin: tuple[int, int],
+    strands: tuple[NDArray[np.int32], list[Any]] | None = None,
 ) -> list[Group]:
     """Trusses as 3D clusters of fruit.
 
@@ -206,7 +207,10 @@ def fruit_groups(
     fruit closer than ``fruit_link_m`` in 3D join one truss (single linkage). Red
     pixels go to the truss of their component's fruit, or of the nearest fruit
     where a component holds fruit of several trusses; pieces without a fruit peak
-    (fruit seen through leaves) join the truss nearest in 3D.
+    (fruit seen through leaves) join the truss nearest in 3D. With ``strands``
+    (:func:`rachises`), a cluster that two distinct rachises run through is split
+    between them, each fruit going to the nearer one (trusses of neighbouring plants
+    hanging into each other).
     """
     c = cfg
     ou, ov = origin
@@ -268,6 +272,8 @@ def fruit_groups(
         for i, j in zip(*np.nonzero(np.triu(near, 1)), strict=True):
             parent[find(int(i))] = find(int(j))
     truss_of_fruit = [find(i) for i in range(n)]
+    if strands is not None:
+        truss_of_fruit = _split_fruit_by_rachis(cfg, fruits, truss_of_fruit, strands, scale)
     # Blobs: their fruit's truss; without fruit, the nearest truss in 3D.
     pixel_truss: dict[int, list[tuple[NDArray[np.bool_], Box]]] = {}
     for bi, b in enumerate(blobs):
@@ -352,3 +358,53 @@ def split_by_rachis(
     min_px = max(1, cfg.min_fruit_px // (scale * scale))
     parts = [(mask & (nearest == i), box) for i in range(len(own))]
     return [p for p in parts if int(p[0].sum()) >= min_px] or [(mask, box)]
+
+
+def _split_fruit_by_rachis(
+    cfg: ColorConfig,
+    fruits: list[tuple[float, float, float, int]],
+    truss_of_fruit: list[int],
+    strands: tuple[NDArray[np.int32], list[Any]],
+    scale: int,
+) -> list[int]:
+    """Split fruit clusters between distinct rachis strands running through them."""
+    labels, lines = strands
+    if len(lines) < 2:
+        return truss_of_fruit
+    line_labels = {ln[0] for ln in lines}
+    out = list(truss_of_fruit)
+    next_id = max(out, default=0) + 1
+    for cid in set(truss_of_fruit):
+        members = [i for i, t in enumerate(truss_of_fruit) if t == cid]
+        if len(members) < 2 * cfg.min_fruit_per_rachis:
+            continue
+        us = [fruits[i][0] for i in members]
+        vs = [fruits[i][1] for i in members]
+        rs = [fruits[i][2] for i in members]
+        r = max(rs)
+        box = (
+            max(0, int(min(us) - r)),
+            max(0, int(min(vs) - r)),
+            int(max(us) + r) + 1,
+            int(max(vs) + r) + 1,
+        )
+        sub = labels[box[1] : box[3], box[0] : box[2]]
+        own = [lab for lab in np.unique(sub[sub > 0]).tolist() if lab in line_labels]
+        if len(own) < 2:
+            continue
+        dists = np.stack(
+            [cv2.distanceTransform((sub != lab).astype(np.uint8), cv2.DIST_L2, 3) for lab in own]
+        )
+        pick = [
+            int(np.argmin(dists[:, int(fruits[i][1]) - box[1], int(fruits[i][0]) - box[0]]))
+            for i in members
+        ]
+        counts = np.bincount(pick, minlength=len(own))
+        if (counts[counts > 0] < cfg.min_fruit_per_rachis).any() or (counts > 0).sum() < 2:
+            continue
+        for k in range(1, len(own)):
+            for i, pk in zip(members, pick, strict=True):
+                if pk == k:
+                    out[i] = next_id
+            next_id += 1
+    return out
