@@ -539,3 +539,94 @@ def test_pulling_a_leaf_past_its_hinge_range_tears_it():
     r = _run(ex, ex.submit({"arm": "right", "action": "lift", "target": np.round(end, 3).tolist()}))
     assert r.reason is Reason.LEAF_OVERSTRETCHED, r
     assert r.held is None
+
+
+class _JointSteps:
+    """Largest per-period change of every arm joint's command, servo target and qpos.
+
+    Each is a ratio to the joint's speed limit times the control period.
+    """
+
+    def __init__(self, ex):
+        self.ex = ex
+        arms = ("left", "right")
+        self.qadr = np.concatenate([ex.ik.arms[a].qadr for a in arms])
+        self.acts = np.concatenate([ex.ik.arms[a].actuators for a in arms])
+        self.per_period = np.concatenate([ex.joint_speed_limit(a) for a in arms]) * ex.control_dt
+        self.last = self._now()
+        self.worst = dict.fromkeys(("command", "ctrl", "qpos"), 0.0)
+
+    def _now(self):
+        ex = self.ex
+        return {
+            "command": np.concatenate([ex.q_cmd["left"], ex.q_cmd["right"]]),
+            "ctrl": ex.data.ctrl[self.acts].copy(),
+            "qpos": ex.data.qpos[self.qadr].copy(),
+        }
+
+    def __call__(self, ex=None):
+        now = self._now()
+        for k, v in now.items():
+            ratio = float(np.max(np.abs(v - self.last[k]) / self.per_period))
+            self.worst[k] = max(self.worst[k], ratio)
+        self.last = now
+
+
+#: Measured joints may overshoot their commanded speed a little (servo dynamics).
+QPOS_STEP_MARGIN = 1.15
+
+
+def test_example_file_moves_no_arm_joint_faster_than_its_limit():
+    """Commands, servo targets and joints stay within the speed limit each 10 ms.
+
+    The leaf grasp of this file rubs the hand along its own forearm near wrist_1's
+    limit: the joint used to fall 0.25 rad behind its command and snap after it at
+    three times its limit (0.098 rad in one period) when freed.
+    """
+    from harvest_bt.scene import default_scene
+    from primitives.validation import load_command_file
+
+    scene = default_scene(0)
+    ex = Executor(scene.model, scene.make_data())
+    watch = _JointSteps(ex)
+    path = Path(__file__).resolve().parents[1] / "examples" / "commands" / "lift_leaf_and_cut.json"
+    for p in load_command_file(path).primitives:
+        r = _run(ex, ex.submit(p), max_steps=2000, check=watch)
+        assert r.ok, r
+    assert watch.worst["command"] <= 1.0 + 1e-9, watch.worst
+    assert watch.worst["ctrl"] <= 1.0 + 1e-9, watch.worst
+    assert watch.worst["qpos"] <= QPOS_STEP_MARGIN, watch.worst
+
+
+def test_random_fast_reaches_move_no_arm_joint_faster_than_its_limit():
+    """Concurrent random reaches at the fastest allowed speed (1.25), cancels and homes."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    watch = _JointSteps(ex)
+    rng = np.random.default_rng(21)
+    for trial in range(12):
+        hs = []
+        for arm in ("left", "right"):
+            side = 1.0 if arm == "left" else -1.0
+            target = [rng.uniform(0.3, 0.6), side * rng.uniform(-0.15, 0.3), rng.uniform(0.8, 1.3)]
+            p = {"arm": arm, "action": "move", "target": target, "speed": 1.25}
+            if trial % 2:
+                p["approach"] = [1.0, 0.0, 0.0]
+            hs.append(ex.submit(p))
+        for _ in range(int(rng.integers(20, 120))):
+            ex.step()
+            watch()
+        for h in hs:
+            if not ex.poll(h).done:
+                ex.cancel(h)
+        while ex.busy("left") or ex.busy("right"):
+            ex.step()
+            watch()
+        if trial % 4 == 3:
+            hs = [ex.submit({"arm": a, "action": "home", "speed": 1.25}) for a in ("left", "right")]
+            while not all(ex.poll(h).done for h in hs):
+                ex.step()
+                watch()
+    assert watch.worst["command"] <= 1.0 + 1e-9, watch.worst
+    assert watch.worst["ctrl"] <= 1.0 + 1e-9, watch.worst
+    assert watch.worst["qpos"] <= QPOS_STEP_MARGIN, watch.worst

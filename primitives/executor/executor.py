@@ -43,6 +43,13 @@ from primitives.validation import check_semantics, load_command_file, parse_prim
 STOP_TIME_PER_RAD_S: float = 0.25
 #: Shortest stop [s].
 MIN_STOP_S: float = 0.08
+#: How far a commanded arm joint may run ahead of the measured one, in control periods
+#: at the joint's speed limit. An obstructed joint (the tool rubbing its own forearm,
+#: a hand caught on a leaf) otherwise falls behind a command that keeps going, and
+#: snaps after it when freed (measured: wrist_1 0.098 rad in one 10 ms period, three
+#: times its limit, in the example file's leaf grasp). Unobstructed tracking errors
+#: stay under ~0.6 periods (measured over the example file).
+TRACKING_BOUND_PERIODS: float = 0.75
 
 
 class ArmBusyError(HarvestBTError):
@@ -176,7 +183,13 @@ class Executor:
             self._lead[a] = (kv + model.dof_damping[self.ik.arms[a].dofadr]) / kp
             self._ctrl_lo[a] = model.actuator_ctrlrange[acts, 0].copy()
             self._ctrl_hi[a] = model.actuator_ctrlrange[acts, 1].copy()
-        self.v_cmd_prev_moving = dict.fromkeys(ARMS, False)
+        # Per control period, the most a commanded joint (and its servo target) may
+        # change [rad] (the joint speed limit), and how far the command may lead the
+        # measured joint [rad] (TRACKING_BOUND_PERIODS of that).
+        self._step_max = {a: self.joint_speed_limit(a) * self.control_dt for a in ARMS}
+        self._track_bound = {a: TRACKING_BOUND_PERIODS * self._step_max[a] for a in ARMS}
+        # Arms whose servo targets have not yet reached their held command.
+        self._ctrl_settling = dict.fromkeys(ARMS, False)
         # Hold everything where it is: the arms' and tools' current commands.
         for a in ARMS:
             data.ctrl[self.ik.arms[a].actuators] = self.q_cmd[a]
@@ -611,23 +624,42 @@ class Executor:
             self.ik_calls += 1
         for arm in ARMS:
             idx = self.ik.arms[arm]
-            if v is not None and (arm in targets or arm in steps):
-                qd = v[idx.dofadr]
-            else:
-                qd = np.zeros(6)
-            self.v_cmd[arm] = qd
+            acts = idx.actuators
             if arm in targets or arm in steps:
-                q_new = np.minimum(np.maximum(self.q_cmd[arm] + qd * dt, idx.lower), idx.upper)
+                q_old = self.q_cmd[arm]
+                step = v[idx.dofadr] * dt if v is not None else np.zeros(6)
+                # The command may not run more than the tracking bound ahead of the
+                # measured joint (it is never pulled back: a step only shrinks).
+                qm = self.data.qpos[idx.qadr]
+                bound = self._track_bound[arm]
+                step = np.minimum(
+                    np.maximum(step, np.minimum(qm - bound - q_old, 0.0)),
+                    np.maximum(qm + bound - q_old, 0.0),
+                )
+                q_new = np.minimum(np.maximum(q_old + step, idx.lower), idx.upper)
+                qd = (q_new - q_old) / dt
                 self.q_cmd[arm] = q_new
                 # Velocity lead: a position servo trails a joint moving at qd by
                 # lead * qd; commanding that much ahead makes the joint track q_new.
-                self.data.ctrl[idx.actuators] = np.minimum(
-                    np.maximum(q_new + self._lead[arm] * qd, self._ctrl_lo[arm]),
-                    self._ctrl_hi[arm],
-                )
-            elif self.v_cmd_prev_moving[arm]:
-                self.data.ctrl[idx.actuators] = self.q_cmd[arm]
-            self.v_cmd_prev_moving[arm] = arm in targets or arm in steps
+                want = q_new + self._lead[arm] * qd
+            elif self._ctrl_settling[arm]:
+                qd = np.zeros(6)
+                want = self.q_cmd[arm]
+            else:
+                self.v_cmd[arm] = np.zeros(6)
+                continue
+            self.v_cmd[arm] = qd
+            # The servo target changes by at most the speed limit per period (the lead
+            # term would otherwise jump with the commanded speed, and drop at a stop).
+            prev = self.data.ctrl[acts]
+            dmax = self._step_max[arm]
+            ctrl = np.minimum(np.maximum(want, prev - dmax), prev + dmax)
+            ctrl = np.minimum(np.maximum(ctrl, self._ctrl_lo[arm]), self._ctrl_hi[arm])
+            self.data.ctrl[acts] = ctrl
+            # Held next period: its target goes on to the held command (no lead).
+            self._ctrl_settling[arm] = bool(
+                arm in targets or arm in steps or np.any(np.abs(ctrl - want) > 1e-12)
+            )
 
     def _observe(self) -> None:
         events = self.contacts.update(self.data)
