@@ -49,6 +49,7 @@ from harvest_bt.perception.grasp_score import leaf_grasp_score
 from harvest_bt.perception.observation import Observation
 from harvest_bt.perception.peduncle import kink_fit, peduncle_prior, strand_extension
 from harvest_bt.perception.segmentation import components, refine, to_hsv
+from harvest_bt.perception.stems import Stem, find_stems, nearest_stem, world_points
 from harvest_bt.perception.truss_groups import (
     Group,
     blob_groups,
@@ -68,6 +69,8 @@ class _Frame:
     obs: Observation
     trusses: TrussesAnswer | None = None
     crops: dict[Box, _Crop] = field(default_factory=dict)
+    half_hsv: NDArray[np.uint8] | None = None
+    stems: list[Stem] | None = None
 
 
 @dataclass
@@ -288,7 +291,9 @@ class ColorPerceiver:
         f = self._frame(obs)
         if f.trusses is not None:
             return f.trusses
-        _, _, red, _, groups = self._detect(obs, obs.rgb[::2, ::2], obs.depth[::2, ::2], 2, (0, 0))
+        f.half_hsv, _, red, _, groups = self._detect(
+            obs, obs.rgb[::2, ::2], obs.depth[::2, ::2], 2, (0, 0)
+        )
         groups = [g for g in groups if g.pixels >= self.config.min_truss_px]
         refs = []
         for k, g in enumerate(groups):
@@ -610,12 +615,35 @@ class ColorPerceiver:
                 best, best_key = b, key
         return None if best is None else labels == best.label
 
-    def _stem_axis(self, obs: Observation, roi: _Roi, g: Group) -> NDArray[np.float64] | None:
-        """World (x, y) of the main stem's axis above the truss."""
+    def _stems(self, f: _Frame) -> list[Stem]:
+        """Stems seen in depth in the whole frame (subsampled by two), cached per frame."""
+        if f.stems is None:
+            obs = f.obs
+            if f.half_hsv is None:
+                f.half_hsv = to_hsv(obs.rgb[::2, ::2])
+            hsv = f.half_hsv
+            mask = self.config.stem.mask(hsv) & ~self.config.red.mask(hsv)
+            f.stems = find_stems(obs, mask, obs.depth[::2, ::2], 2, self.config.stem_radius_m)
+        return f.stems
+
+    def _stem_axis(
+        self, obs: Observation, roi: _Roi, g: Group, pts: NDArray[np.float64] | None = None
+    ) -> tuple[NDArray[np.float64] | None, str]:
+        """World (x, y) of the truss's own stem's axis, and how it was found.
+
+        In 3D first: of the stems seen in depth, the one the truss's strand comes
+        closest to (a peduncle starts at its stem; a neighbour's is a plant spacing
+        away); else the brown component above the truss in the image.
+        """
+        if pts is not None and len(pts):
+            hit = nearest_stem(self._stems(self._frame(obs)), pts, self.config.kink_reach_m)
+            if hit is not None:
+                return np.asarray(hit[0].xy, float), "depth"
         st = self._stem(roi, g, px_per_m(obs, g.depth))
         if st is None:
-            return None
-        return obs.pixel_to_world(st[1], st[2], st[3] + self.config.stem_radius_m)[:2]
+            return None, "none"
+        xy = obs.pixel_to_world(st[1], st[2], st[3] + self.config.stem_radius_m)[:2]
+        return xy, "image"
 
     def _estimate_cut(self, obs: Observation, g: Group, crop: _Crop) -> _Cut:
         """The cut point of a located truss (cached on the crop; see :meth:`cut_point`)."""
@@ -639,13 +667,11 @@ class ColorPerceiver:
             z = roi.depth[vv, uu].astype(float) + c.peduncle_radius_m
             uf = uu + roi.box[0]
             vf = vv + roi.box[1]
-            k = obs.intrinsics
-            cam = np.stack([(uf - k.cx) * z / k.fx, (vf - k.cy) * z / k.fy, z, np.ones_like(z)])
-            pts = (obs.cam_to_world @ cam)[:3].T
+            pts = world_points(obs, uf.astype(float), vf.astype(float), z)
             order = np.argsort(vv)
             top = pts[order[: max(3, len(pts) // 20)]].mean(0)
             near = np.linalg.norm(pts - top, axis=1) < c.peduncle_fit_m
-            stem = self._stem_axis(obs, roi, g)
+            stem, ev["stem_from"] = self._stem_axis(obs, roi, g, pts)
             kink = None if stem is None else kink_fit(self.config, pts, stem)
             if kink is not None:
                 p, d, info = kink
