@@ -236,17 +236,25 @@ class ColorPerceiver:
         best = max(crop.groups, key=lambda g: overlap(g.box, truss.box), default=None)
         if best is not None and overlap(best.box, truss.box) > 0:
             b, t = best.box, truss.box
-            if (b[2] - b[0]) * (b[3] - b[1]) > 1.5 * (t[2] - t[0]) * (t[3] - t[1]):
+            m = 3  # slack for find_trusses' subsampled boxes [px]
+            box = (
+                max(b[0], t[0] - m),
+                max(b[1], t[1] - m),
+                min(b[2], t[2] + m),
+                min(b[3], t[3] + m),
+            )
+            if box != b:
                 # Merged with a neighbour here but split by find_trusses: keep to the
-                # truss's own box (a few pixels of slack for the subsampled detection).
-                m = 3
-                box = (
-                    max(b[0], t[0] - m),
-                    max(b[1], t[1] - m),
-                    min(b[2], t[2] + m),
-                    min(b[3], t[3] + m),
-                )
-                best = Group(box, best.pixels, best.depth, best.centroid, best.blobs)
+                # truss's own box, with the depth and centroid of its own red pixels.
+                ox, oy = crop.box[:2]
+                sub = (slice(box[1] - oy, box[3] - oy), slice(box[0] - ox, box[2] - ox))
+                vv, uu = np.nonzero(crop.red[sub])
+                if vv.size >= self.config.min_fruit_px:
+                    dz = crop.depth[sub][vv, uu]
+                    cen = (float(uu.mean()) + box[0], float(vv.mean()) + box[1])
+                    best = Group(box, int(vv.size), float(np.median(dz)), cen, best.blobs)
+                else:
+                    best = Group(box, best.pixels, best.depth, best.centroid, best.blobs)
             return best, crop
         u, v, z = f.obs.world_to_pixel(np.asarray(truss.position, float))
         reach = 0.05 * px_per_m(f.obs, z if z > 0.05 else 0.6)
