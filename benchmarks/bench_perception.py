@@ -13,8 +13,12 @@ the default noise model, and ask the perceiver. Scored per ripe truss:
   standing in for the lifted leaf;
 - latency per answer (rendering excluded).
 
+Latency is timed per answer in the order the tree asks (find_trusses, then per truss
+occlusion, leaf point, cut point), so answers after the first on a frame reuse its
+per-frame work; ``--cold`` times every answer as the first on its frame.
+
 Usage: ``python benchmarks/bench_perception.py --seeds 50 [--perceiver color|oracle]
-[--json out.json]``.
+[--plants N] [--cold] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -57,7 +61,13 @@ def _match(refs, truth):
     return best
 
 
-def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0, plants: int = 1) -> dict:
+def run(
+    seeds: int,
+    perceiver_name: str = "color",
+    first_seed: int = 0,
+    plants: int = 1,
+    cold: bool = False,
+) -> dict:
     rows: dict[str, dict] = {}
     for diff in DIFFICULTIES:
         r = {
@@ -94,9 +104,11 @@ def run(seeds: int, perceiver_name: str = "color", first_seed: int = 0, plants: 
             seg, _ = cam.renderer.segmentation(data)
 
             def timed(q, fn, *a, lat=r["lat"], cpu=r["cpu"]):
-                # Cold: a perceiver keeps per-frame work between questions on one frame;
-                # drop it so each answer is timed as if it were the first on its frame.
-                getattr(fn.__self__, "forget", lambda: None)()
+                # A perceiver keeps per-frame work between questions on one frame (as the
+                # tree asks them: find_trusses, then occlusion, leaf point, cut point);
+                # cold drops it so each answer is timed as if it were the first.
+                if cold:
+                    getattr(fn.__self__, "forget", lambda: None)()
                 t0, c0 = time.perf_counter(), time.thread_time()
                 out = fn(*a)
                 lat.setdefault(q, []).append((time.perf_counter() - t0) * 1e3)
@@ -267,15 +279,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--perceiver", choices=["color", "oracle"], default="color")
     ap.add_argument("--plants", type=int, default=1, help="plants per scene, 0.2 m apart")
+    ap.add_argument(
+        "--cold", action="store_true", help="time every answer without the per-frame cache"
+    )
     ap.add_argument("--json", help="write the summary here")
     args = ap.parse_args(argv)
     if args.seeds < 1:
         ap.error("--seeds must be >= 1")
     t0 = time.time()
-    s = summarise(run(args.seeds, args.perceiver, args.first_seed, args.plants))
+    s = summarise(run(args.seeds, args.perceiver, args.first_seed, args.plants, args.cold))
     print(
         f"perceiver {args.perceiver}, {args.seeds} seeds per class, {args.plants} plant(s) per"
-        " scene, noise on, 640x480"
+        f" scene, noise on, 640x480, answers timed {'cold' if args.cold else 'with the cache'}"
     )
     print(table(s))
     for diff in DIFFICULTIES:

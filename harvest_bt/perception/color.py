@@ -55,7 +55,6 @@ from harvest_bt.perception.truss_groups import (
     blob_groups,
     clip,
     fruit_groups,
-    overlap,
     rachises,
 )
 
@@ -180,6 +179,7 @@ class ColorPerceiver:
         scale: int,
         origin: tuple[int, int],
         split: bool = True,
+        grouped: bool = True,
     ) -> tuple[
         NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_], list[Group]
     ]:
@@ -194,6 +194,8 @@ class ColorPerceiver:
         k = 3 if scale == 1 else 1
         red = refine(self.config.red.mask(hsv), k, k + 2) & valid
         leafish = self.config.leaf.mask(hsv)
+        if not grouped:
+            return hsv, valid, red, leafish, []
         if self.config.grouping == "fruits":
             strands = rachises(self.config, obs, hsv, leafish, depth, scale) if split else None
             groups = fruit_groups(self.config, obs, red, depth, scale, origin, strands)
@@ -225,52 +227,46 @@ class ColorPerceiver:
             return f.crops[box]
         sl = (slice(box[1], box[3]), slice(box[0], box[2]))
         hsv, valid, red, leafish, groups = self._detect(
-            obs, obs.rgb[sl], obs.depth[sl], 1, box[:2], split=False
+            obs, obs.rgb[sl], obs.depth[sl], 1, box[:2], split=False, grouped=False
         )
         crop = _Crop(box, hsv, valid, red, groups, obs.depth[sl], leafish)
         f.crops[box] = crop
         return crop
 
     def _locate(self, f: _Frame, truss: TrussRef, question: str) -> tuple[Group, _Crop]:
+        """The truss at full resolution: the red pixels of its crop inside its box.
+
+        find_trusses' box (from the frame subsampled by two) is grown by a few pixels
+        of slack; the red pixels inside give the full-resolution box, depth and
+        centroid (fruit of a neighbour's truss outside the box are not counted).
+        """
         crop = self._crop(f, truss)
-        best = max(crop.groups, key=lambda g: overlap(g.box, truss.box), default=None)
-        if best is not None and overlap(best.box, truss.box) > 0:
-            b, t = best.box, truss.box
-            m = 3  # slack for find_trusses' subsampled boxes [px]
-            box = (
-                max(b[0], t[0] - m),
-                max(b[1], t[1] - m),
-                min(b[2], t[2] + m),
-                min(b[3], t[3] + m),
-            )
-            if box != b:
-                # Merged with a neighbour here but split by find_trusses: keep to the
-                # truss's own box, with the depth and centroid of its own red pixels.
-                ox, oy = crop.box[:2]
-                sub = (slice(box[1] - oy, box[3] - oy), slice(box[0] - ox, box[2] - ox))
-                vv, uu = np.nonzero(crop.red[sub])
-                if vv.size >= self.config.min_fruit_px:
-                    dz = crop.depth[sub][vv, uu]
-                    cen = (float(uu.mean()) + box[0], float(vv.mean()) + box[1])
-                    best = Group(box, int(vv.size), float(np.median(dz)), cen, best.blobs)
-                else:
-                    best = Group(box, best.pixels, best.depth, best.centroid, best.blobs)
-            return best, crop
-        u, v, z = f.obs.world_to_pixel(np.asarray(truss.position, float))
-        reach = 0.05 * px_per_m(f.obs, z if z > 0.05 else 0.6)
-        bu, bv = 0.5 * (truss.box[0] + truss.box[2]), 0.5 * (truss.box[1] + truss.box[3])
-        for g in sorted(
-            crop.groups, key=lambda g: np.hypot(g.centroid[0] - bu, g.centroid[1] - bv)
-        ):
-            if g.box[0] <= u < g.box[2] and g.box[1] <= v < g.box[3]:
-                return g, crop
-            if np.hypot(g.centroid[0] - bu, g.centroid[1] - bv) < reach:
-                return g, crop
+        m = 3  # slack for find_trusses' subsampled boxes [px]
+        t, ox, oy = truss.box, crop.box[0], crop.box[1]
+        h, w = crop.red.shape
+        b = (
+            max(0, t[0] - m - ox),
+            max(0, t[1] - m - oy),
+            min(w, t[2] + m - ox),
+            min(h, t[3] + m - oy),
+        )
+        if b[2] > b[0] and b[3] > b[1]:
+            sub = (slice(b[1], b[3]), slice(b[0], b[2]))
+            vv, uu = np.nonzero(crop.red[sub])
+            if vv.size >= self.config.min_fruit_px:
+                dz = crop.depth[sub][vv, uu]
+                box = (
+                    int(uu.min()) + b[0] + ox,
+                    int(vv.min()) + b[1] + oy,
+                    int(uu.max()) + 1 + b[0] + ox,
+                    int(vv.max()) + 1 + b[1] + oy,
+                )
+                cen = (float(uu.mean()) + b[0] + ox, float(vv.mean()) + b[1] + oy)
+                return Group(box, int(vv.size), float(np.median(dz)), cen, 1), crop
         raise PerceptionError(
             self.name,
             question,
-            f"no red fruit of truss '{truss.id}' near its box {list(truss.box)} "
-            f"({len(crop.groups)} red groups around it)",
+            f"no red fruit of truss '{truss.id}' in its box {list(truss.box)}",
         )
 
     def _roi(self, crop: _Crop) -> _Roi:
