@@ -47,7 +47,9 @@ JOINT_PATH_SPEED_FRACTION: float = 0.5
 def quat_from_matrix(rot: np.ndarray) -> np.ndarray:
     """Unit quaternion (w, x, y, z) of a rotation matrix."""
     q = np.empty(4)
-    mujoco.mju_mat2Quat(q, np.ascontiguousarray(rot, dtype=float).reshape(9))
+    if not (isinstance(rot, np.ndarray) and rot.dtype == np.float64 and rot.flags.c_contiguous):
+        rot = np.ascontiguousarray(rot, dtype=float)
+    mujoco.mju_mat2Quat(q, rot.reshape(9))
     return normalize_quat(q)
 
 

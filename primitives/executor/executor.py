@@ -190,6 +190,7 @@ class Executor:
         self._track_bound = {a: TRACKING_BOUND_PERIODS * self._step_max[a] for a in ARMS}
         # Arms whose servo targets have not yet reached their held command.
         self._ctrl_settling = dict.fromkeys(ARMS, False)
+        self._bundles: dict[tuple[str, ...], _ArmBundle] = {}
         # Hold everything where it is: the arms' and tools' current commands.
         for a in ARMS:
             data.ctrl[self.ik.arms[a].actuators] = self.q_cmd[a]
@@ -622,44 +623,63 @@ class Executor:
             self.ik_time_s += time.perf_counter() - t0
             self.ik_cpu_s += time.process_time() - c0
             self.ik_calls += 1
+        moving = tuple(a for a in ARMS if a in targets or a in steps)
+        if moving:
+            self._command_joints(moving, v)
         for arm in ARMS:
-            idx = self.ik.arms[arm]
-            acts = idx.actuators
-            if arm in targets or arm in steps:
-                q_old = self.q_cmd[arm]
-                step = v[idx.dofadr] * dt if v is not None else np.zeros(6)
-                # The command may not run more than the tracking bound ahead of the
-                # measured joint (it is never pulled back: a step only shrinks).
-                qm = self.data.qpos[idx.qadr]
-                bound = self._track_bound[arm]
-                step = np.minimum(
-                    np.maximum(step, np.minimum(qm - bound - q_old, 0.0)),
-                    np.maximum(qm + bound - q_old, 0.0),
-                )
-                q_new = np.minimum(np.maximum(q_old + step, idx.lower), idx.upper)
-                qd = (q_new - q_old) / dt
-                self.q_cmd[arm] = q_new
-                # Velocity lead: a position servo trails a joint moving at qd by
-                # lead * qd; commanding that much ahead makes the joint track q_new.
-                want = q_new + self._lead[arm] * qd
-            elif self._ctrl_settling[arm]:
-                qd = np.zeros(6)
-                want = self.q_cmd[arm]
-            else:
-                self.v_cmd[arm] = np.zeros(6)
+            if arm in moving:
                 continue
-            self.v_cmd[arm] = qd
-            # The servo target changes by at most the speed limit per period (the lead
-            # term would otherwise jump with the commanded speed, and drop at a stop).
-            prev = self.data.ctrl[acts]
-            dmax = self._step_max[arm]
-            ctrl = np.minimum(np.maximum(want, prev - dmax), prev + dmax)
-            ctrl = np.minimum(np.maximum(ctrl, self._ctrl_lo[arm]), self._ctrl_hi[arm])
-            self.data.ctrl[acts] = ctrl
-            # Held next period: its target goes on to the held command (no lead).
-            self._ctrl_settling[arm] = bool(
-                arm in targets or arm in steps or np.any(np.abs(ctrl - want) > 1e-12)
-            )
+            self.v_cmd[arm] = np.zeros(6)
+            if self._ctrl_settling[arm]:
+                # Held: its servo target goes on to the held command (no lead), at
+                # most at the speed limit.
+                acts = self.ik.arms[arm].actuators
+                want = np.minimum(
+                    np.maximum(self.q_cmd[arm], self._ctrl_lo[arm]), self._ctrl_hi[arm]
+                )
+                prev = self.data.ctrl[acts]
+                dmax = self._step_max[arm]
+                ctrl = np.minimum(np.maximum(want, prev - dmax), prev + dmax)
+                self.data.ctrl[acts] = ctrl
+                self._ctrl_settling[arm] = bool(np.any(np.abs(ctrl - want) > 1e-12))
+
+    def _command_joints(self, moving: tuple[str, ...], v: np.ndarray | None) -> None:
+        """Commanded joints and servo targets of the arms that move this period.
+
+        ``v`` is the IK's joint velocity (None: hold). Both arms at once when both move.
+        """
+        b = self._bundles.get(moving)
+        if b is None:
+            b = _ArmBundle.of(self, moving)
+            self._bundles[moving] = b
+        dt = self.control_dt
+        q_old = (
+            self.q_cmd[moving[0]]
+            if len(moving) == 1
+            else np.concatenate([self.q_cmd[a] for a in moving])
+        )
+        step = v[b.dofadr] * dt if v is not None else np.zeros(len(b.dofadr))
+        # The command may not run more than the tracking bound ahead of the measured
+        # joint (it is never pulled back: a step only shrinks).
+        qm = self.data.qpos[b.qadr]
+        step = np.minimum(
+            np.maximum(step, np.minimum(qm - b.bound - q_old, 0.0)),
+            np.maximum(qm + b.bound - q_old, 0.0),
+        )
+        q_new = np.minimum(np.maximum(q_old + step, b.lower), b.upper)
+        qd = (q_new - q_old) / dt
+        # Velocity lead: a position servo trails a joint moving at qd by lead * qd;
+        # commanding that much ahead makes the joint track q_new. The servo target
+        # changes by at most the speed limit per period (the lead term would otherwise
+        # jump with the commanded speed, and drop at a stop).
+        want = q_new + b.lead * qd
+        prev = self.data.ctrl[b.actuators]
+        ctrl = np.minimum(np.maximum(want, prev - b.step_max), prev + b.step_max)
+        self.data.ctrl[b.actuators] = np.minimum(np.maximum(ctrl, b.ctrl_lo), b.ctrl_hi)
+        for k, arm in enumerate(moving):
+            self.q_cmd[arm] = q_new[6 * k : 6 * k + 6]
+            self.v_cmd[arm] = qd[6 * k : 6 * k + 6]
+            self._ctrl_settling[arm] = True  # held next period: the lead is taken off
 
     def _observe(self) -> None:
         events = self.contacts.update(self.data)
@@ -674,6 +694,52 @@ class Executor:
             for ev in events:
                 if ev.arm is None or ev.arm == arm:
                     run.contacts[ev.kind] += 1
+
+
+@dataclass(frozen=True)
+class _ArmBundle:
+    """Index and limit arrays of a set of moving arms, concatenated in arm order.
+
+    Attributes:
+        qadr: qpos addresses of their joints.
+        dofadr: dof addresses.
+        actuators: Position-actuator ids.
+        lower: Joint lower limits [rad].
+        upper: Joint upper limits [rad].
+        lead: Servo velocity lead per joint [s].
+        step_max: Largest change per control period [rad].
+        bound: Largest lead of the command over the measured joint [rad].
+        ctrl_lo: Actuator control range, low end [rad].
+        ctrl_hi: Actuator control range, high end [rad].
+    """
+
+    qadr: np.ndarray
+    dofadr: np.ndarray
+    actuators: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    lead: np.ndarray
+    step_max: np.ndarray
+    bound: np.ndarray
+    ctrl_lo: np.ndarray
+    ctrl_hi: np.ndarray
+
+    @classmethod
+    def of(cls, ex: Executor, arms: tuple[str, ...]) -> _ArmBundle:
+        """The bundle of ``arms`` of the executor ``ex``."""
+        idx = [ex.ik.arms[a] for a in arms]
+        return cls(
+            qadr=np.concatenate([i.qadr for i in idx]),
+            dofadr=np.concatenate([i.dofadr for i in idx]),
+            actuators=np.concatenate([i.actuators for i in idx]),
+            lower=np.concatenate([i.lower for i in idx]),
+            upper=np.concatenate([i.upper for i in idx]),
+            lead=np.concatenate([ex._lead[a] for a in arms]),
+            step_max=np.concatenate([ex._step_max[a] for a in arms]),
+            bound=np.concatenate([ex._track_bound[a] for a in arms]),
+            ctrl_lo=np.concatenate([ex._ctrl_lo[a] for a in arms]),
+            ctrl_hi=np.concatenate([ex._ctrl_hi[a] for a in arms]),
+        )
 
 
 def _geom_label(model: mujoco.MjModel, g: int) -> str:

@@ -33,7 +33,6 @@ import mink
 import mink.limits
 import mujoco
 import numpy as np
-from mink.limits.collision_avoidance_limit import compute_contact_normal_jacobian
 
 from primitives.exceptions import HarvestBTError
 
@@ -84,6 +83,7 @@ FRAME_LM_DAMPING: float = 1e-3
 #: Names of the rigid non-robot parts the arms keep away from.
 RIGID_PARTS: tuple[str, ...] = ("trellis", "bin")
 SOLVER = "daqp"
+_EYE6 = np.eye(6)
 
 
 class IKError(HarvestBTError):
@@ -330,22 +330,44 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         # A pair enters the QP within its minimum distance plus the detection margin.
         self._detect = np.minimum(self._dmin + DETECTION_MARGIN_M, detection_distance)
         self._ft2 = np.empty(6)
-        self._geoms, inverse = np.unique(self._pairs.reshape(-1), return_inverse=True)
-        inverse = inverse.reshape(-1, 2)
-        self._pa, self._pb = inverse[:, 0], inverse[:, 1]
-        self._aabb_c = model.geom_aabb[self._geoms, :3].copy()
-        self._aabb_h = model.geom_aabb[self._geoms, 3:].copy()
         self._pair_arms = list(pair_arms)
         self._active = np.ones(len(self._pairs), dtype=bool)
-        self._driven_cache: dict[frozenset[str], np.ndarray] = {}
+        self._driven_cache: dict[frozenset[str], _DrivenPairs] = {}
+        self._sel = self._driven_pairs(frozenset(ARMS))
+        self._bodies = model.geom_bodyid.tolist()
+        self._jac1 = np.empty((3, model.nv))
+        self._jac2 = np.empty((3, model.nv))
+
+    def _driven_pairs(self, arms: frozenset[str]) -> _DrivenPairs:
+        """The pairs involving ``arms``, with the broad-phase arrays over their geoms."""
+        sel = self._driven_cache.get(arms)
+        if sel is None:
+            mask = np.array([bool(pa & arms) for pa in self._pair_arms], dtype=bool)
+            idx = np.flatnonzero(mask)
+            pairs = self._pairs[idx]
+            geoms, inverse = np.unique(pairs.reshape(-1), return_inverse=True)
+            inverse = inverse.reshape(-1, 2)
+            c = self.model.geom_aabb[geoms, :3]
+            sel = _DrivenPairs(
+                mask=mask,
+                geoms=geoms,
+                pa=inverse[:, 0].copy(),
+                pb=inverse[:, 1].copy(),
+                aabb_c=c.copy(),
+                offset=bool(np.any(c != 0.0)),
+                aabb_h=self.model.geom_aabb[geoms, 3:].copy(),
+                detect=self._detect[idx].copy(),
+                pairs=[(int(a), int(b)) for a, b in pairs],
+                detect_list=[float(x) for x in self._detect[idx]],
+                dmin_list=[float(x) for x in self._dmin[idx]],
+            )
+            self._driven_cache[arms] = sel
+        return sel
 
     def set_driven(self, arms: frozenset[str]) -> None:
         """Evaluate only the pairs that involve one of ``arms``."""
-        mask = self._driven_cache.get(arms)
-        if mask is None:
-            mask = np.array([bool(pa & arms) for pa in self._pair_arms], dtype=bool)
-            self._driven_cache[arms] = mask
-        self._active = mask
+        self._sel = self._driven_pairs(arms)
+        self._active = self._sel.mask
 
     def compute_qp_inequalities(
         self, configuration: mink.Configuration, dt: float
@@ -372,42 +394,94 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         """
         model = self.model
         ncol = model.nv if cols is None else len(cols)
-        if not len(self._pairs):
+        sel = self._sel
+        if not len(sel.pairs):
             return np.zeros((0, ncol)), np.zeros(0)
         # Broad phase: world axis-aligned boxes of the geoms (from their local boxes).
-        g = self._geoms
+        g = sel.geoms
         rot = data.geom_xmat[g].reshape(-1, 3, 3)
-        box = np.empty((len(g), 6))
-        box[:, :3] = data.geom_xpos[g] + np.einsum("gij,gj->gi", rot, self._aabb_c)
-        box[:, 3:] = np.einsum("gij,gj->gi", np.abs(rot), self._aabb_h)
-        ba = box.take(self._pa, axis=0)
-        bb = box.take(self._pb, axis=0)
-        gap = np.abs(ba[:, :3] - bb[:, :3]) - ba[:, 3:] - bb[:, 3:]
-        near = self._active & (gap.max(axis=1) < self._detect)
+        centre = data.geom_xpos[g]
+        if sel.offset:
+            centre = centre + np.einsum("gij,gj->gi", rot, sel.aabb_c)
+        half = np.einsum("gij,gj->gi", np.abs(rot), sel.aabb_h)
+        gap = np.abs(centre[sel.pa] - centre[sel.pb]) - half[sel.pa] - half[sel.pb]
+        near = np.flatnonzero(gap.max(axis=1) < sel.detect).tolist()
+        if not near:
+            return np.zeros((0, ncol)), np.zeros(0)
         rows, ub = [], []
-        for idx in np.flatnonzero(near):
-            g1, g2 = self._pairs[idx]
-            detect = float(self._detect[idx])
-            dist = mujoco.mj_geomDistance(model, data, g1, g2, detect, self._fromto)
+        fromto, ft2, normal = self._fromto, self._ft2, self._normal
+        jac1, jac2 = self._jac1, self._jac2
+        bodies = self._bodies
+        for i in near:
+            g1, g2 = sel.pairs[i]
+            detect = sel.detect_list[i]
+            dist = mujoco.mj_geomDistance(model, data, g1, g2, detect, fromto)
             if dist >= detect - 1e-12:
                 continue
-            row = compute_contact_normal_jacobian(
-                model, data, g1, g2, self._fromto, self._normal, self._jac1, self._jac2
-            )
+            # The contact normal's Jacobian (as mink's compute_contact_normal_jacobian).
+            normal[:] = fromto[3:] - fromto[:3]
+            mujoco.mju_normalize3(normal)
+            mujoco.mj_jac(model, data, jac2, None, fromto[3:], bodies[g2])
+            mujoco.mj_jac(model, data, jac1, None, fromto[:3], bodies[g1])
+            jac2 -= jac1
+            row = normal @ jac2
             if measured is not None:
                 dist = min(
                     dist,
                     mujoco.mj_geomDistance(
-                        model, measured, g1, g2, self.collision_detection_distance, self._ft2
+                        model, measured, g1, g2, self.collision_detection_distance, ft2
                     ),
                 )
-            dmin = self._dmin[idx]
+            dmin = sel.dmin_list[i]
             ub.append(self.gain * (dist - dmin) / dt if dist > dmin else 0.0)
-            row = (-1.0 if dist >= 0 else 1.0) * row
+            if dist >= 0:
+                row = -row
             rows.append(row if cols is None else row[cols])
         if not rows:
             return np.zeros((0, ncol)), np.zeros(0)
         return np.array(rows), np.array(ub)
+
+
+@dataclass(frozen=True)
+class _DrivenQP:
+    """Constants of the reduced IK QP for one set of driven arms.
+
+    Attributes:
+        cols: Dof columns of the driven arm joints (arms in ``ARMS`` order).
+        qadr: Their qpos addresses.
+        offsets: Per driven arm, the first of its 6 columns in ``cols``.
+        q_lo: Joint lower limits [rad].
+        q_hi: Joint upper limits [rad].
+        vmax_dt: Largest joint step per control period [rad].
+        posture: Posture target of the columns [rad].
+        eye: Identity matrix of the columns' size.
+    """
+
+    cols: np.ndarray
+    qadr: np.ndarray
+    offsets: dict[str, int]
+    q_lo: np.ndarray
+    q_hi: np.ndarray
+    vmax_dt: np.ndarray
+    posture: np.ndarray
+    eye: np.ndarray
+
+
+@dataclass(frozen=True)
+class _DrivenPairs:
+    """The watched pairs of one set of driven arms, prepared for :meth:`rows`."""
+
+    mask: np.ndarray
+    geoms: np.ndarray
+    pa: np.ndarray
+    pb: np.ndarray
+    aabb_c: np.ndarray
+    offset: bool
+    aabb_h: np.ndarray
+    detect: np.ndarray
+    pairs: list[tuple[int, int]]
+    detect_list: list[float]
+    dmin_list: list[float]
 
 
 class DualArmIK:
@@ -479,6 +553,7 @@ class DualArmIK:
             detection_distance,
         )
         self.collision_gain = float(collision_gain)
+        self._no_lower = np.full(len(self.pairs), -1e30)  # rows have no lower bound
         self.limits: list[mink.Limit] = [
             mink.ConfigurationLimit(model, gain=CONFIGURATION_LIMIT_GAIN),
             mink.VelocityLimit(model, {n: joint_speed_limits[n] for n in arm_joint_names}),
@@ -489,7 +564,6 @@ class DualArmIK:
         # Per-dof data of the reduced QP (arm dofs; hinges, so qpos and dof match).
         nv = model.nv
         self._jac = np.empty((6, nv))
-        self._cols: dict[frozenset[str], np.ndarray] = {}
         self._qadr_of_dof = np.zeros(nv, dtype=int)
         self._q_lo = np.full(nv, -np.inf)
         self._q_hi = np.full(nv, np.inf)
@@ -503,6 +577,16 @@ class DualArmIK:
         self._posture_q = np.array(model.qpos0 if posture is None else posture, dtype=float)
         self._posture_w = POSTURE_COST
         self._cfg_gain = CONFIGURATION_LIMIT_GAIN
+        # Each arm's dofs are contiguous (checked): its Jacobian columns are a slice.
+        self._dofs: dict[str, slice] = {}
+        for arm in ARMS:
+            d = self.arms[arm].dofadr
+            if not np.array_equal(d, np.arange(d[0], d[0] + len(d))):
+                raise IKError(f"the {arm} arm's dofs {d.tolist()} are not contiguous")
+            self._dofs[arm] = slice(int(d[0]), int(d[0]) + len(d))
+        self._frame = np.empty(7)
+        self._target = np.empty(7)
+        self._driven: dict[frozenset[str], _DrivenQP] = {}
 
     def _freezer(self, active: frozenset[str]) -> mink.DofFreezingTask:
         task = self._freeze.get(active)
@@ -515,33 +599,54 @@ class DualArmIK:
             self._freeze[active] = task
         return task
 
+    def _driven_qp(self, driven: frozenset[str]) -> _DrivenQP:
+        """Per-set-of-driven-arms constants of the reduced QP (cached)."""
+        qp = self._driven.get(driven)
+        if qp is None:
+            arms = [a for a in ARMS if a in driven]
+            cols = np.concatenate([self.arms[a].dofadr for a in arms])
+            qp = _DrivenQP(
+                cols=cols,
+                qadr=self._qadr_of_dof[cols].copy(),
+                offsets={a: 6 * k for k, a in enumerate(arms)},
+                q_lo=self._q_lo[cols].copy(),
+                q_hi=self._q_hi[cols].copy(),
+                vmax_dt=self._vmax[cols] * self.dt,
+                posture=self._posture_q[self._qadr_of_dof[cols]].copy(),
+                eye=np.eye(len(cols)),
+            )
+            self._driven[driven] = qp
+        return qp
+
     def _arm_frame_residual(
-        self, arm: str, pos: np.ndarray, quat: np.ndarray, cols: np.ndarray
+        self, arm: str, pos: np.ndarray, quat: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, float]:
-        """The FrameTask residual of one arm over the driven columns ``cols``.
+        """The FrameTask residual of one arm over its own 6 dof columns.
 
         The same quantities :meth:`mink.FrameTask.compute_qp_residual` forms (right
         minus error in the tool frame, body Jacobian through ``jlog``, cost weights and
         the Levenberg-Marquardt term), evaluated with mink's native Lie-group ops on the
-        driven columns only.
+        arm's columns only (the tool site does not depend on any other dof that is
+        driven: the other arm's columns of its Jacobian are zero).
         """
         task = self.frame_tasks[arm]
-        data = self.configuration.data
+        dofs = self._dofs[arm]
         if _lie is None:  # pragma: no cover - pure-Python mink: its own (slower) path
             task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3(quat), pos))
             wj, we, mu = task.compute_qp_residual(self.configuration)
-            return wj[:, cols], we, mu
+            return wj[:, dofs], we, mu
+        data = self.configuration.data
         site = self.arms[arm].site
         xmat = data.site_xmat[site]
-        frame = np.empty(7)
+        frame = self._frame
         mujoco.mju_mat2Quat(frame[:4], xmat)
         frame[4:] = data.site_xpos[site]
-        target = np.empty(7)
+        target = self._target
         target[:4] = quat
         target[4:] = pos
         jac = self._jac
         mujoco.mj_jacSite(self.model, data, jac[:3], jac[3:], site)
-        jac_local = _lie.se3_rotation_adjoint_from_xmat(xmat) @ jac[:, cols]
+        jac_local = _lie.se3_rotation_adjoint_from_xmat(xmat) @ jac[:, dofs]
         error = _lie.se3_rminus(target, frame)
         jacobian = -_lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)) @ jac_local
         cost = task.cost
@@ -563,7 +668,9 @@ class DualArmIK:
         the configuration, velocity and collision limits, every other dof frozen. Here
         the frozen dofs are eliminated instead of constrained (the same optimum), so
         daqp solves a QP over the 6 or 12 driven arm joints only, with the joint limits
-        as simple bounds; :func:`tests.test_executor_ik` checks both agree.
+        as simple bounds; :func:`tests.test_executor_ik` checks both agree. The
+        Hessian and linear term are summed per arm block (each task's Jacobian is zero
+        outside its arm's columns).
 
         Args:
             q: Configuration to linearise about (full qpos; the arm joints hold the
@@ -576,53 +683,50 @@ class DualArmIK:
             measured: The simulated state, when the pairs' measured distances should
                 also count (see :meth:`PairCollisionLimit.rows`).
         """
-        cfg = self.configuration
-        data = cfg.data
+        model = self.model
+        data = self.configuration.data
         data.qpos[:] = q
-        mujoco.mj_kinematics(self.model, data)
-        mujoco.mj_comPos(self.model, data)
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
         joint_steps = joint_steps or {}
         driven = frozenset(targets) | frozenset(joint_steps)
-        cols = self._cols.get(driven)
-        if cols is None:
-            cols = np.concatenate([self.arms[a].dofadr for a in ARMS if a in driven])
-            self._cols[driven] = cols
-        n = len(cols)
-        wj, we, mu = [], [], 0.0
+        qp = self._driven_qp(driven)
+        residuals = []
+        mu = 0.0
         for arm, (pos, quat) in targets.items():
-            j, e, m = self._arm_frame_residual(arm, pos, quat, cols)
-            wj.append(j)
-            we.append(e)
+            j, e, m = self._arm_frame_residual(arm, pos, quat)
+            residuals.append((qp.offsets[arm], j, e))
             mu += m
+        # Posture task (identity Jacobian on the driven dofs; hinges, so q - q*), the
+        # damping, then each arm's block of its frame task or joint step.
+        qc = q[qp.qadr]
+        p2 = self._posture_w * self._posture_w
+        hess = qp.eye * (p2 + IK_DAMPING + mu)
+        c = p2 * (qc - qp.posture)
+        for o, j, e in residuals:
+            hess[o : o + 6, o : o + 6] += j.T @ j
+            c[o : o + 6] -= e @ j
+        w2 = JOINT_STEP_COST * JOINT_STEP_COST
         for arm, step in joint_steps.items():
-            sel = np.zeros((6, n))
-            start = int(np.flatnonzero(cols == self.arms[arm].dofadr[0])[0])
-            sel[:, start : start + 6] = np.eye(6) * JOINT_STEP_COST
-            wj.append(sel)
-            we.append(JOINT_STEP_COST * np.asarray(step, dtype=float))
-        # Posture task (identity Jacobian on the driven dofs; hinges, so q - q*).
-        qadr = self._qadr_of_dof[cols]
-        wj.append(self._posture_w * np.eye(n))
-        we.append(self._posture_w * -(q[qadr] - self._posture_q[qadr]))
-        w = np.vstack(wj)
-        hess = w.T @ w
-        hess.flat[:: n + 1] += IK_DAMPING + mu
-        c = -(np.concatenate(we) @ w)
+            o = qp.offsets[arm]
+            hess[o : o + 6, o : o + 6] += _EYE6 * w2
+            c[o : o + 6] -= w2 * np.asarray(step, dtype=float)
         # Configuration limit (mink's gain) and velocity limit as simple bounds on dq.
-        qc = q[qadr]
-        vmax = self._vmax[cols] * self.dt
-        upper = np.minimum(self._cfg_gain * (self._q_hi[cols] - qc), vmax)
-        lower = np.maximum(-self._cfg_gain * (qc - self._q_lo[cols]), -vmax)
+        upper = np.minimum(self._cfg_gain * (qp.q_hi - qc), qp.vmax_dt)
+        lower = np.maximum(-self._cfg_gain * (qc - qp.q_lo), -qp.vmax_dt)
         self.collision_limit.set_driven(driven)
-        g, h = self.collision_limit.rows(data, self.dt, cols, measured)
-        bupper = np.concatenate([upper, h])
-        blower = np.concatenate([lower, np.full(len(h), -1e30)])
+        g, h = self.collision_limit.rows(data, self.dt, qp.cols, measured)
+        if len(h):
+            bupper = np.concatenate([upper, h])
+            blower = np.concatenate([lower, self._no_lower[: len(h)]])
+        else:
+            bupper, blower = upper, lower
         sense = np.zeros(len(bupper), dtype=np.int32)
         x, _, flag, _ = daqp.solve(hess, c, g, bupper, blower, sense)
-        v = np.zeros(self.model.nv)
+        v = np.zeros(model.nv)
         if flag < 1:
             return v
-        v[cols] = np.asarray(x) / self.dt
+        v[qp.cols] = np.asarray(x) / self.dt
         return v
 
     def solve_reference(

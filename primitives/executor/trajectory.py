@@ -147,12 +147,26 @@ class Segment:
     lam_table: np.ndarray
     sigma_table: np.ndarray
 
+    def __post_init__(self) -> None:
+        # Per-sample constants (the displacement, the slerp's shortest-way end).
+        object.__setattr__(self, "_dp", self.p1 - self.p0)
+        d = float(np.dot(self.q0, self.q1))
+        object.__setattr__(self, "_q1s", -self.q1 if d < 0.0 else self.q1)
+        object.__setattr__(self, "_theta", float(np.arccos(abs(d))) if abs(d) <= 0.9995 else 0.0)
+
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Position [m] and orientation (w, x, y, z) at time ``t`` [s] of the segment."""
         s = min_jerk(t / self.duration)
         lam = float(np.interp(s, self.sigma_table, self.lam_table))
-        pos = self.p0 + lam * (self.p1 - self.p0)
-        return pos, slerp(self.q0, self.q1, s)
+        pos = self.p0 + lam * self._dp
+        theta = self._theta
+        if theta == 0.0:  # nearly the same orientation: normalised linear blend
+            q = self.q0 + s * (self._q1s - self.q0)
+            return pos, q / math.sqrt(float(q @ q))
+        quat = (math.sin((1.0 - s) * theta) * self.q0 + math.sin(s * theta) * self._q1s) / (
+            math.sin(theta)
+        )
+        return pos, quat
 
 
 def make_segment(
