@@ -186,3 +186,49 @@ def test_benchmark_smoke(capsys):
     assert bench_perception.main(["--seeds", "2"]) == 0
     out = capsys.readouterr().out
     assert "| easy |" in out and "F1" in out
+
+
+def _row_setup(seed: int, difficulty: str):
+    scene = generate(seed, difficulty, n_plants=3, plant_spacing=0.2)
+    data = scene.make_data()
+    cam = HeadCamera(scene.model, True, np.random.default_rng([seed, 1]))
+    return scene, data, cam, cam.observe(data)
+
+
+@pytest.mark.parametrize("seed", (1, 4, 5))
+def test_color_cut_point_row_of_three_easy_within_mm(seed):
+    # Rows of three plants 0.2 m apart: each truss is tied to its own stem in 3D.
+    # (Seeds whose trusses hang into a neighbour's, e.g. 13, are not separated yet.)
+    scene, _, _, obs = _row_setup(seed, "easy")
+    p = ColorPerceiver()
+    n = 0
+    for truth in scene.manifest.trusses:
+        u, v, z = obs.world_to_pixel(np.mean(truth.fruit_centres, 0))
+        if truth.ripeness != "ripe" or not (0 <= u < 640 and 0 <= v < 480 and z > 0):
+            continue
+        a = p.cut_point(obs, _ref(p, obs, truth))
+        err_mm = 1e3 * np.linalg.norm(np.asarray(a.point) - np.asarray(truth.cut_point))
+        assert err_mm < 8.0, (truth.id, err_mm, a.evidence)
+        assert a.evidence["stem_from"] == "depth"
+        n += 1
+    assert n >= 2
+
+
+def test_color_default_demo_scene_easy_truss_cut_point():
+    # docs/integration_notes.md section 6: the demo scene's easy truss was 120 mm off.
+    from harvest_bt.episode import MujocoWorld
+
+    world = MujocoWorld(0, "mixed")
+    obs = world.observe()
+    truth = world.manifest.truss("plant0/truss0")
+    assert truth.difficulty == "easy"
+    p = ColorPerceiver()
+    a = p.cut_point(obs, _ref(p, obs, truth))
+    err_mm = 1e3 * np.linalg.norm(np.asarray(a.point) - np.asarray(truth.cut_point))
+    assert err_mm < 8.0, (err_mm, a.evidence)
+    assert np.dot(a.axis, truth.cut_axis) > 0.95
+    # The three stems of the row are seen in depth, each within 5 mm.
+    stems = p._stems(p._frame(obs))
+    for i in range(3):
+        xy = world.model.body(f"plant{i}/stem").pos[:2]
+        assert min(np.hypot(*(np.asarray(s.xy) - xy)) for s in stems) < 0.005
