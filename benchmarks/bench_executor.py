@@ -124,6 +124,106 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
     }
 
 
+class _Timed:
+    """CPU time (this thread) spent in wrapped callables, per label [s]."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+
+    def wrap(self, obj: object, name: str, label: str) -> None:
+        """Replace ``obj.name`` with a version that adds its CPU time to ``label``."""
+        real = getattr(obj, name)
+
+        def timed(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+            t = time.thread_time()
+            try:
+                return real(*args, **kwargs)
+            finally:
+                self.seconds[label] = self.seconds.get(label, 0.0) + time.thread_time() - t
+
+        setattr(obj, name, timed)
+
+
+class _PhysicsClock:
+    """Stands in for the executor module's ``mujoco``, timing ``mj_step``."""
+
+    def __init__(self, timed: _Timed) -> None:
+        self._timed = timed
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(mujoco, name)
+
+    def mj_step(self, model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1) -> None:
+        """``mujoco.mj_step``, timed."""
+        t = time.thread_time()
+        mujoco.mj_step(model, data, nstep=nstep)
+        s = self._timed.seconds
+        s["physics (mj_step)"] = s.get("physics (mj_step)", 0.0) + time.thread_time() - t
+
+
+def step_breakdown(repeats: int) -> tuple[float, list[tuple[str, float]]]:
+    """CPU time per control step of the dual-arm reach (robot scene), by part [us].
+
+    Returns the total per step and (part, us per step) rows, parts indented under
+    what contains them. The wrappers add about 1.5 us per timed call (~15 us per
+    step).
+    """
+    import primitives.executor.executor as executor_module
+
+    model, data = robot_only()
+    ex = Executor(model, data)
+    timed = _Timed()
+    timed.wrap(ex, "step", "control step (all)")
+    timed.wrap(ex, "_command", "commands")
+    timed.wrap(ex.ik, "solve", "IK solve")
+    timed.wrap(ex.ik.collision_limit, "rows", "collision rows")
+    timed.wrap(ex.ik, "_arm_frame_residual", "frame tasks")
+    timed.wrap(ex, "_observe", "observe")
+    timed.wrap(ex, "poll", "poll")
+    targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
+    saved = executor_module.mujoco
+    executor_module.mujoco = _PhysicsClock(timed)
+    try:
+        t0, steps = time.thread_time(), 0
+        for _ in range(repeats):
+            s0 = ex.sim_time
+            hs = [
+                ex.submit({"arm": a, "action": "move", "target": p, "approach": [1.0, 0.0, 0.0]})
+                for a, p in targets.items()
+            ]
+            _run(ex, hs)
+            _run(ex, [ex.submit({"arm": a, "action": "home"}) for a in targets])
+            steps += int(round((ex.sim_time - s0) / ex.control_dt))
+        total = time.thread_time() - t0
+    finally:
+        executor_module.mujoco = saved
+    sec = timed.seconds
+
+    def us(label: str) -> float:
+        return 1e6 * sec.get(label, 0.0) / steps
+
+    rows = [
+        ("control step (all)", us("control step (all)")),
+        ("  physics (mj_step, 5 substeps)", us("physics (mj_step)")),
+        ("  commands (incl. IK)", us("commands")),
+        ("    IK solve", us("IK solve")),
+        ("      collision rows", us("collision rows")),
+        ("      frame tasks", us("frame tasks")),
+        (
+            "      QP assembly, daqp, kinematics",
+            us("IK solve") - us("collision rows") - us("frame tasks"),
+        ),
+        ("    commands outside the IK", us("commands") - us("IK solve")),
+        ("  observe (contacts, path)", us("observe")),
+        (
+            "  actions (state machines, reach checks)",
+            us("control step (all)") - us("commands") - us("observe") - us("physics (mj_step)"),
+        ),
+        ("poll (outside step)", us("poll")),
+    ]
+    return 1e6 * total / steps, rows
+
+
 def bare_loop(steps: int) -> dict[str, float]:
     """Physics alone, and one mink.solve_ik per control period plus physics (rt factor)."""
     model, data = robot_only()
@@ -179,6 +279,9 @@ def main(argv: list[str] | None = None) -> int:
     """Print the figures as a table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer targets and repeats")
+    parser.add_argument(
+        "--profile", action="store_true", help="also split the CPU time of a control step by part"
+    )
     args = parser.parse_args(argv)
     n = 30 if args.quick else 200
     rows: list[tuple[str, str, str, str]] = []
@@ -244,6 +347,18 @@ def main(argv: list[str] | None = None) -> int:
             ok(slow < 1.5),
         )
     )
+    if args.profile:
+        total, parts = step_breakdown(2 if args.quick else 5)
+        rows.append(
+            (
+                "CPU per control step, dual-arm reach, robot scene [us]",
+                f"{total:.0f} ({1e4 / total:.1f}x)",
+                "<= 250 (40x)",
+                ok(total <= 250.0),
+            )
+        )
+        for name, us in parts:
+            rows.append((f"  {name}", f"{us:.0f} ({100 * us / total:.0f} %)", "-", "-"))
     width = max(len(r[0]) for r in rows)
     print(f"{'figure':<{width}}  {'measured':>26}  {'target':>22}  met")
     for name, value, target, met in rows:
