@@ -10,6 +10,12 @@ integrated into commanded joint positions written to the position actuators'
 ``data.ctrl``; tools are commanded through ``right/grip``, ``left/blade`` and
 ``left/claw``. ``qpos`` is never written after the reset. Every timer is in
 simulated time.
+
+No arm joint's command or servo target changes by more than its speed limit times
+the control period, and a command never runs more than
+:data:`TRACKING_BOUND_PERIODS` of that ahead of the measured joint, so a joint held
+back (the tool rubbing its own forearm, a hand caught on a leaf) does not snap after
+its command when it comes free.
 """
 
 from __future__ import annotations
