@@ -179,25 +179,25 @@ class FakeExecutor:
 
     def submit(self, primitive: dict[str, Any]) -> int:
         arm = primitive["arm"]
-        for job in self.jobs.values():
-            if job.status == "running" and job.primitive.get("arm") == arm:
-                raise FakeExecutorError(f"{arm} arm busy with {job.primitive['action']}")
         action = primitive["action"]
+        for job in self.jobs.values():
+            if job.status != "running":
+                continue
+            other = job.primitive
+            # as the real executor: a move_base needs both arms idle and occupies both
+            if other["action"] == "move_base" or action == "move_base" or other["arm"] == arm:
+                raise FakeExecutorError(f"{other['arm']} arm busy with {other['action']}")
         queue = self.script.get(action, [])
         outcome = queue.pop(0) if queue else "ok"
         handle = self._next
         self._next += 1
         self.submitted.append(primitive)
-        self.jobs[handle] = _Job(handle, primitive, self.steps[action], outcome, self.sim_time)
+        steps = self.steps["base" if action == "move_base" else action]
+        self.jobs[handle] = _Job(handle, primitive, steps, outcome, self.sim_time)
         return handle
 
-    def move_base(self, position: float, speed: float = 1.0) -> int:
-        handle = self._next
-        self._next += 1
-        self.jobs[handle] = _Job(
-            handle, {"base": position}, self.steps["base"], "ok", self.sim_time
-        )
-        return handle
+    def rail_position(self) -> float:
+        return self.world.rail
 
     def cancel(self, handle: int) -> None:
         job = self.jobs[handle]
@@ -214,8 +214,8 @@ class FakeExecutor:
             sim_duration_s=self.sim_time - job.started,
             contacts=MappingProxyType(dict(job.contacts)),
             held=job.held,
-            arm=str(job.primitive.get("arm", "")),
-            action=str(job.primitive.get("action", "base")),
+            arm=str(job.primitive["arm"]),
+            action=str(job.primitive["action"]),
         )
 
     def step(self) -> None:
@@ -232,7 +232,7 @@ class FakeExecutor:
             job.steps_left -= 1
             if (
                 job.outcome == "arm_arm"
-                and job.steps_left == self.steps[job.primitive["action"]] // 2
+                and job.steps_left == self.steps.get(job.primitive["action"], 0) // 2
             ):
                 job.contacts["arm_arm"] += 1
             if job.steps_left <= 0:
@@ -240,11 +240,15 @@ class FakeExecutor:
 
     def _finish(self, job: _Job) -> None:
         p = job.primitive
-        if "base" in p:
-            self.world.rail = p["base"]
-            job.status = "succeeded"
-            return
         arm, action, outcome = p["arm"], p["action"], job.outcome
+        if action == "move_base":
+            if outcome == "ok":
+                self.world.rail = p["rail"]
+                job.status = "succeeded"
+            else:
+                job.status, job.reason = "failed", outcome
+            job.held = self.held.get(arm)
+            return
         ok = outcome in ("ok", "slip", "arm_arm")
         if not ok:
             job.status, job.reason = "failed", outcome

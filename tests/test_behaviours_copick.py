@@ -9,11 +9,12 @@ from fakes import fake_runtime
 from harvest_bt.behaviours import blackboard
 
 
-def actions(rt, arm=None):
+def actions(rt, arm=None, base=False):
+    """(arm, action) of the primitives in the report; move_base only with ``base``."""
     return [
         (p["json"]["arm"], p["json"]["action"])
         for p in rt.channel.report()
-        if arm is None or p["json"]["arm"] == arm
+        if (arm is None or p["json"]["arm"] == arm) and (base or p["json"]["action"] != "move_base")
     ]
 
 
@@ -37,6 +38,13 @@ def test_no_occlusion_cuts_without_touching_leaves():
     # bin is in reach, and after the truss back to the working position
     moves = [m["node"] for m in rt.channel.base_moves]
     assert moves == ["PositionBase[truss]", "PositionBase[place]", "Back to work"]
+    # each base move is a move_base primitive in the report, like the arms' primitives
+    report = rt.channel.report()
+    base = [p for p in report if p["json"]["action"] == "move_base"]
+    assert [p["node"] for p in base] == moves
+    assert [p["json"]["rail"] for p in base] == [m["position"] for m in rt.channel.base_moves]
+    assert all(p["json"]["arm"] == "left" and p["status"] == "succeeded" for p in base)
+    assert [p["json"] for p in report] == ex.submitted
     # two base moves of 60 steps, cut 40 and place 50 steps, of 10 ms each
     assert o.cycle_time_s == pytest.approx(0.6 + 0.6 + 0.9, abs=0.1)
 
@@ -201,7 +209,7 @@ def test_ticks_never_block():
     # grasp takes 30 control steps: GraspLeaf is RUNNING tick after tick
     assert statuses[-1] == "RUNNING"
     assert statuses.count("RUNNING") >= 10
-    assert [p["action"] for p in ex.submitted] == ["grasp"]
+    assert [p["action"] for p in ex.submitted] == ["move_base", "grasp"]
 
 
 def test_report_primitives_are_exactly_what_reached_the_executor():

@@ -158,7 +158,7 @@ def test_safety_guard_arm_arm_contact_cancels_retracts_and_fails_truss():
     rt, world, ex, per = fake_runtime([[], []], script={"cut_and_grip": ["arm_arm"]})
     assert rt.run(max_sim_time=120)
     outs = blackboard.read("outcomes")
-    first_cut = rt.channel.sent[0]
+    first_cut = next(r for r in rt.channel.sent if r.json["action"] == "cut_and_grip")
     other = ({"truss0", "truss1"} - {first_cut.truss}).pop()
     assert (outs[first_cut.truss].outcome, outs[first_cut.truss].reason) == (
         "failed",

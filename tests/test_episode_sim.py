@@ -63,14 +63,13 @@ def test_real_episode_runs_to_the_end_and_reports(easy_run):
 
 def test_real_report_primitives_are_exactly_what_reached_the_executor(easy_run):
     world, res, sent, _ = easy_run
-    # base moves reach the executor as move_base primitives; the report lists them
-    # under base_moves, every arm primitive under primitives
-    arm_sent = [p for p in sent if p["action"] != "move_base"]
-    assert [p["json"] for p in res.report.to_json()["primitives"]] == arm_sent
-    assert [p["rail"] for p in sent if p["action"] == "move_base"] == [
-        m["position"] for m in res.report.to_json()["base_moves"]
-    ]
-    assert len(arm_sent) >= 2
+    # every primitive that reached the executor, base moves (move_base) included, is in
+    # the report's primitives, in order; base_moves summarises the move_base ones
+    data = res.report.to_json()
+    assert [p["json"] for p in data["primitives"]] == sent
+    base = [p for p in sent if p["action"] == "move_base"]
+    assert base and [p["rail"] for p in base] == [m["position"] for m in data["base_moves"]]
+    assert len(sent) - len(base) >= 2
 
 
 def test_real_easy_truss_is_harvested_with_the_colour_perceiver(easy_run):
@@ -95,7 +94,7 @@ def test_recording_of_the_episode_has_the_expected_entities(easy_run):
     assert "/primitives/left" in paths and "/primitives/left/result" in paths
     assert "/perception/cut_point" in paths
     logged = [json.loads(r.value) for r in rec.texts("primitives/left")]
-    assert logged == [p for p in sent if p["arm"] == "left" and p["action"] != "move_base"]
+    assert logged == [p for p in sent if p["arm"] == "left"]  # move_base included
     labels = [
         lab
         for p in paths

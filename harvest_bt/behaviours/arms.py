@@ -144,19 +144,29 @@ class ArmRegistry:
 
     def retract_all(self, reason: str) -> None:
         """Cancel everything running and retract both arms (the safety guard's stop)."""
-        running = {rec.arm: rec.handle for rec in self.channel.running()}
+        running = {
+            rec.arm: rec.handle
+            for rec in self.channel.running()
+            if rec.json.get("action") != "move_base"
+        }
+        for rec in self.channel.running():
+            if rec.json.get("action") == "move_base":
+                self.channel.cancel(rec.handle)  # the base stops too
         for arm in ARMS:
             self.retract(arm, None, reason, handle=running.get(arm))
 
     def _holding(self, arm: str) -> bool:
         for record in reversed(self.channel.sent):
+            if record.json.get("action") == "move_base":
+                continue  # the base's primitive names an arm but moves no tool
             if record.arm == arm and record.result is not None:
                 return getattr(record.result, "held", None) is not None
         return False
 
     def _arm_busy_in_executor(self, arm: str) -> Any:
+        # A running move_base occupies both arms in the executor, whichever it names.
         for record in self.channel.running():
-            if record.arm == arm:
+            if record.arm == arm or record.json.get("action") == "move_base":
                 return record.handle
         return None
 

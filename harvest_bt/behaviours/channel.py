@@ -184,33 +184,38 @@ class PrimitiveChannel:
             listener(record)
         return handle
 
-    def move_base(self, position: float, *, node: str, speed: float = 1.0) -> Any:
-        """Start the base towards rail ``position`` [m]; returns a pollable handle.
+    def move_base(
+        self, position: float, *, node: str, speed: float = 1.0, arm: str = "left", truss: str = ""
+    ) -> Any:
+        """Send a ``move_base`` primitive to rail ``position`` [m]; returns its handle.
 
-        The base is not an arm, so this is not a primitive: it is recorded in
-        :attr:`base_moves`, not in the report's ``primitives``.
+        The base move is a primitive like any other (``{"arm": arm, "action":
+        "move_base", "rail": position, "speed": speed}``): it goes through
+        :meth:`send` (schema and semantic checks, recorded in :attr:`sent`, listed in
+        the report's ``primitives`` and logged by the ``on_sent`` listeners). With
+        ``rail`` given, ``arm`` only names the primitive's arm field (it picks the
+        workspace box for a ``target``); the nodes use ``left`` (the contract's
+        default, as ``Executor.move_base`` does). The executor runs a ``move_base``
+        only while both arms are idle and keeps both busy until it ends; the arm
+        registry's ownership is not consulted here (the base is moved with the arms
+        home, or holding a truss for its own branch). Each base move sent is also
+        summarised in :attr:`base_moves` (``tick``, ``position``, ``node``).
+
+        Args:
+            position: Rail position of the base along world y [m].
+            node: Name of the sending node.
+            speed: Base speed as a fraction of nominal, in (0, 1].
+            arm: The primitive's ``arm`` field, ``left`` or ``right``.
+            truss: Id of the truss the move is for, or "".
 
         Raises:
-            PrimitiveRefusedError: The executor has no base motion, or refused it.
+            PrimitiveRefusedError: The contract check failed or the executor refused it
+                (an arm busy, the rail's range).
         """
-        mover = getattr(self.executor, "move_base", None)
-        if not callable(mover):
-            self._refuse(
-                node,
-                {"move_base": position},
-                [
-                    f"executor {type(self.executor).__name__} has no move_base(position); "
-                    "the base cannot ride to the next working position"
-                ],
-            )
-        try:
-            handle = mover(float(position), speed=float(speed))
-        except HarvestBTError as exc:
-            self.errors.append(f"{node}: move_base: {exc}")
-            self._refuse(node, {"move_base": position}, [f"executor refused: {exc}"])
-        self.base_moves.append(
-            {"tick": int(self._tick()), "position": float(position), "node": node}
-        )
+        rail = round(float(position), 6)
+        primitive = {"arm": arm, "action": "move_base", "rail": rail, "speed": float(speed)}
+        handle = self.send(primitive, node=node, truss=truss)
+        self.base_moves.append({"tick": int(self._tick()), "position": rail, "node": node})
         return handle
 
     def _refuse(self, node: str, data: Any, problems: list[str]) -> NoReturn:

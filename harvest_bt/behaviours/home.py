@@ -41,12 +41,17 @@ class HomeIfAway(Home):
 
     An arm is known to be home when the channel has sent it nothing yet (the episode
     starts from the ``home`` keyframe) or its last primitive was a ``home`` (a
-    retraction is one). Otherwise it sends ``home``.
+    retraction is one); a ``move_base`` names an arm but leaves its joints as they
+    are. Otherwise it sends ``home``.
     """
 
     def plan(self) -> list[dict[str, Any]]:
         """Nothing when the arm is home, else one ``home`` primitive."""
-        sent = [r for r in self.service("channel").sent if r.arm == self.arm]
+        sent = [
+            r
+            for r in self.service("channel").sent
+            if r.arm == self.arm and r.json.get("action") != "move_base"
+        ]
         if not sent or sent[-1].json.get("action") == "home":
             return []
         return super().plan()

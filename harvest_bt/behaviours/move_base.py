@@ -2,9 +2,10 @@
 
 As the stereo dual-arm robot does: harvest every truss within reach, then ride the
 rail to the next working position. The positions come from ``working_positions`` on
-the blackboard (rail y in [m], in order). The base moves through its own actuator:
-the channel asks the executor's ``move_base(position)`` and polls the handle it
-returns like a primitive's. At the last position the node sets ``row_done`` and
+the blackboard (rail y in [m], in order). The base moves through its own actuator, by
+a ``move_base`` primitive sent on the channel
+(:meth:`~harvest_bt.behaviours.channel.PrimitiveChannel.move_base`) and polled like any
+other. At the last position the node sets ``row_done`` and
 succeeds without moving.
 """
 

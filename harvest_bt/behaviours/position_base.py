@@ -14,7 +14,8 @@ Three goals:
 - ``work``: back to the working position (``work_rail``), so the camera sees the
   whole stretch of row again.
 
-The base moves through the executor's ``move_base`` (the channel's ``move_base``).
+The base moves by a ``move_base`` primitive sent on the channel (the channel's
+``move_base``), checked and recorded like every primitive.
 A base move the executor refuses or fails leaves the base where it is: the node still
 succeeds (the arms try from there) and says why in its feedback.
 """
@@ -151,7 +152,9 @@ class PositionBase(PerceivingNode):
             return
         self._rail_goal = goal
         try:
-            self._handle = self.service("channel").move_base(goal, node=self.name, speed=self.speed)
+            self._handle = self.service("channel").move_base(
+                goal, node=self.name, speed=self.speed, truss=self.truss_id
+            )
         except HarvestBTError as exc:
             self.feedback_message = f"base stays: {exc}"
 
