@@ -133,7 +133,7 @@ class ContactMonitor:
             self._active = now
             return events
         geoms = data.contact.geom[: data.ncon]
-        c = cats[geoms]
+        c = cats.take(geoms)
         arm_involved = np.any((c == ARM_LEFT) | (c == ARM_RIGHT), axis=1)
         touching = data.contact.dist[: data.ncon] <= 0.0
         for i in np.flatnonzero(arm_involved & touching):

@@ -622,8 +622,11 @@ class Executor:
         if targets or steps:
             q = self.data.qpos.copy()
             for arm in ARMS:
-                q[self.ik.arms[arm].qadr] = self.q_cmd[arm]
-            q[self._lim_adr] = np.minimum(np.maximum(q[self._lim_adr], self._lim_lo), self._lim_hi)
+                q.put(self.ik.arms[arm].qadr, self.q_cmd[arm])
+            q.put(
+                self._lim_adr,
+                np.minimum(np.maximum(q.take(self._lim_adr), self._lim_lo), self._lim_hi),
+            )
             t0, c0 = time.perf_counter(), time.process_time()
             v = self.ik.solve(q, targets, steps)
             self.ik_time_s += time.perf_counter() - t0
@@ -664,10 +667,10 @@ class Executor:
             if len(moving) == 1
             else np.concatenate([self.q_cmd[a] for a in moving])
         )
-        step = v[b.dofadr] * dt if v is not None else np.zeros(len(b.dofadr))
+        step = v.take(b.dofadr) * dt if v is not None else np.zeros(len(b.dofadr))
         # The command may not run more than the tracking bound ahead of the measured
         # joint (it is never pulled back: a step only shrinks).
-        qm = self.data.qpos[b.qadr]
+        qm = self.data.qpos.take(b.qadr)
         step = np.minimum(
             np.maximum(step, np.minimum(qm - b.bound - q_old, 0.0)),
             np.maximum(qm + b.bound - q_old, 0.0),
@@ -679,9 +682,9 @@ class Executor:
         # changes by at most the speed limit per period (the lead term would otherwise
         # jump with the commanded speed, and drop at a stop).
         want = q_new + b.lead * qd
-        prev = self.data.ctrl[b.actuators]
+        prev = self.data.ctrl.take(b.actuators)
         ctrl = np.minimum(np.maximum(want, prev - b.step_max), prev + b.step_max)
-        self.data.ctrl[b.actuators] = np.minimum(np.maximum(ctrl, b.ctrl_lo), b.ctrl_hi)
+        self.data.ctrl.put(b.actuators, np.minimum(np.maximum(ctrl, b.ctrl_lo), b.ctrl_hi))
         for k, arm in enumerate(moving):
             self.q_cmd[arm] = q_new[6 * k : 6 * k + 6]
             self.v_cmd[arm] = qd[6 * k : 6 * k + 6]

@@ -398,13 +398,17 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         if not len(sel.pairs):
             return np.zeros((0, ncol)), np.zeros(0)
         # Broad phase: world axis-aligned boxes of the geoms (from their local boxes).
+        # (``take`` rather than fancy indexing: a few times cheaper on these sizes.)
         g = sel.geoms
-        rot = data.geom_xmat[g].reshape(-1, 3, 3)
-        centre = data.geom_xpos[g]
+        rot = data.geom_xmat.take(g, axis=0).reshape(-1, 3, 3)
+        box = np.empty((len(g), 6))
+        box[:, :3] = data.geom_xpos.take(g, axis=0)
         if sel.offset:
-            centre = centre + np.einsum("gij,gj->gi", rot, sel.aabb_c)
-        half = np.einsum("gij,gj->gi", np.abs(rot), sel.aabb_h)
-        gap = np.abs(centre[sel.pa] - centre[sel.pb]) - half[sel.pa] - half[sel.pb]
+            box[:, :3] += np.einsum("gij,gj->gi", rot, sel.aabb_c)
+        box[:, 3:] = np.einsum("gij,gj->gi", np.abs(rot), sel.aabb_h)
+        ba = box.take(sel.pa, axis=0)
+        bb = box.take(sel.pb, axis=0)
+        gap = np.abs(ba[:, :3] - bb[:, :3]) - ba[:, 3:] - bb[:, 3:]
         near = np.flatnonzero(gap.max(axis=1) < sel.detect).tolist()
         if not near:
             return np.zeros((0, ncol)), np.zeros(0)
@@ -436,7 +440,7 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
             ub.append(self.gain * (dist - dmin) / dt if dist > dmin else 0.0)
             if dist >= 0:
                 row = -row
-            rows.append(row if cols is None else row[cols])
+            rows.append(row if cols is None else row.take(cols))
         if not rows:
             return np.zeros((0, ncol)), np.zeros(0)
         return np.array(rows), np.array(ub)
@@ -699,7 +703,7 @@ class DualArmIK:
             mu += m
         # Posture task (identity Jacobian on the driven dofs; hinges, so q - q*), the
         # damping, then each arm's block of its frame task or joint step.
-        qc = q[qp.qadr]
+        qc = q.take(qp.qadr)
         p2 = self._posture_w * self._posture_w
         hess = qp.eye * (p2 + IK_DAMPING + mu)
         c = p2 * (qc - qp.posture)
@@ -726,7 +730,7 @@ class DualArmIK:
         v = np.zeros(model.nv)
         if flag < 1:
             return v
-        v[qp.cols] = np.asarray(x) / self.dt
+        v.put(qp.cols, np.asarray(x) / self.dt)
         return v
 
     def solve_reference(
