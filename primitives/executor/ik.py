@@ -348,11 +348,15 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
             geoms, inverse = np.unique(pairs.reshape(-1), return_inverse=True)
             inverse = inverse.reshape(-1, 2)
             c = self.model.geom_aabb[geoms, :3]
+            rows = np.arange(len(idx))
+            diff = np.zeros((len(idx), len(geoms)))
+            diff[rows, inverse[:, 0]] = 1.0
+            diff[rows, inverse[:, 1]] = -1.0
             sel = _DrivenPairs(
                 mask=mask,
                 geoms=geoms,
-                pa=inverse[:, 0].copy(),
-                pb=inverse[:, 1].copy(),
+                diff=diff,
+                incidence=np.abs(diff),
                 aabb_c=c.copy(),
                 offset=bool(np.any(c != 0.0)),
                 aabb_h=self.model.geom_aabb[geoms, 3:].copy(),
@@ -406,9 +410,9 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         if sel.offset:
             box[:, :3] += np.einsum("gij,gj->gi", rot, sel.aabb_c)
         box[:, 3:] = np.einsum("gij,gj->gi", np.abs(rot), sel.aabb_h)
-        ba = box.take(sel.pa, axis=0)
-        bb = box.take(sel.pb, axis=0)
-        gap = np.abs(ba[:, :3] - bb[:, :3]) - ba[:, 3:] - bb[:, 3:]
+        # Per pair and axis: |centre a - centre b| - (half a + half b), through the
+        # pairs' signed and unsigned incidence matrices (one product each).
+        gap = np.abs(sel.diff @ box[:, :3]) - sel.incidence @ box[:, 3:]
         near = np.flatnonzero(gap.max(axis=1) < sel.detect).tolist()
         if not near:
             return np.zeros((0, ncol)), np.zeros(0)
@@ -473,12 +477,26 @@ class _DrivenQP:
 
 @dataclass(frozen=True)
 class _DrivenPairs:
-    """The watched pairs of one set of driven arms, prepared for :meth:`rows`."""
+    """The watched pairs of one set of driven arms, prepared for :meth:`rows`.
+
+    Attributes:
+        mask: Which of all pairs involve a driven arm.
+        geoms: Geom ids those pairs use.
+        diff: (pairs, geoms) +1 at a pair's first geom, -1 at its second.
+        incidence: ``abs(diff)``.
+        aabb_c: Local bounding-box centres of ``geoms`` [m].
+        offset: Whether any of those centres is off the geom's origin.
+        aabb_h: Local bounding-box half sizes of ``geoms`` [m].
+        detect: Detection distance of each pair [m].
+        pairs: The pairs' geom ids.
+        detect_list: ``detect`` as Python floats.
+        dmin_list: Minimum distance of each pair (with the tracking margin) [m].
+    """
 
     mask: np.ndarray
     geoms: np.ndarray
-    pa: np.ndarray
-    pb: np.ndarray
+    diff: np.ndarray
+    incidence: np.ndarray
     aabb_c: np.ndarray
     offset: bool
     aabb_h: np.ndarray

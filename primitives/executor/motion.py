@@ -16,6 +16,7 @@ removes the steady offset the position actuators leave under load. A reach ends:
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -127,7 +128,7 @@ class Reach:
         goal_p, goal_q = self.target
         err_vec = goal_p - tool_pos
         err = _norm(err_vec)
-        ang = float(np.degrees(quat_angle(goal_q, tool_quat)))
+        ang = math.degrees(quat_angle(goal_q, tool_quat))
         speed = 0.0 if self._last_pos is None else _norm(tool_pos - self._last_pos) / self.dt
         self._last_pos = tool_pos.copy()
         ang_ok = (not self.check_orientation) or ang <= ORIENTATION_TOLERANCE_DEG

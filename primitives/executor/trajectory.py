@@ -63,7 +63,7 @@ def normalize_quat(q: np.ndarray) -> np.ndarray:
     """Unit quaternion ``(w, x, y, z)`` with ``w >= 0``."""
     q = np.asarray(q, dtype=float)
     n = math.sqrt(float(q @ q))
-    if not np.isfinite(n) or n < 1e-12:
+    if not math.isfinite(n) or n < 1e-12:
         raise TrajectoryError(f"quaternion {q.tolist()} has no direction")
     q = q / n
     return -q if q[0] < 0 else q
@@ -72,7 +72,7 @@ def normalize_quat(q: np.ndarray) -> np.ndarray:
 def quat_angle(q0: np.ndarray, q1: np.ndarray) -> float:
     """Rotation angle between two unit quaternions in [rad] (0 .. pi)."""
     d = abs(float(np.dot(q0, q1)))
-    return 2.0 * float(np.arccos(min(d, 1.0)))
+    return 2.0 * math.acos(min(d, 1.0))
 
 
 def slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
