@@ -27,10 +27,14 @@ def test_no_occlusion_cuts_without_touching_leaves():
     assert rt.run(max_sim_time=60)
     o = outcome()
     assert (o.outcome, o.reason, o.leaf_attempts) == ("harvested", "", 0)
-    assert actions(rt) == [
+    assert actions(rt, base=True) == [
+        ("left", "move_base"),  # the cut point (y -0.15) to the cutter's side
         ("left", "cut_and_grip"),
+        ("left", "move"),  # the truss carried back out of the plants before the base moves
+        ("left", "move_base"),  # the bin within the left arm's reach
         ("left", "place"),
         ("left", "home"),  # out of the camera's view; the right arm never left home
+        ("left", "move_base"),  # back to the working position
     ]
     assert "leaf_grasp_point" not in per.asked
     assert world.trusses[0].state == "binned"
@@ -45,8 +49,11 @@ def test_no_occlusion_cuts_without_touching_leaves():
     assert [p["json"]["rail"] for p in base] == [m["position"] for m in rt.channel.base_moves]
     assert all(p["json"]["arm"] == "left" and p["status"] == "succeeded" for p in base)
     assert [p["json"] for p in report] == ex.submitted
-    # two base moves of 60 steps, cut 40 and place 50 steps, of 10 ms each
-    assert o.cycle_time_s == pytest.approx(0.6 + 0.6 + 0.9, abs=0.1)
+    # two base moves of 60 steps, cut 40, carry back 20 and place 50 steps, of 10 ms each
+    assert o.cycle_time_s == pytest.approx(0.6 + 0.6 + 0.4 + 0.2 + 0.5, abs=0.1)
+    carry = rt.channel.report()[2]["json"]
+    cut = rt.channel.report()[1]["json"]["target"]
+    assert carry["target"] == pytest.approx([cut[0] - 0.15, cut[1], cut[2] + 0.03])
 
 
 def test_one_leaf_grasp_lift_then_cut_place_release():
@@ -158,6 +165,28 @@ def test_cut_blocked_fails_truss_retracts_cutter_and_frees_leaf():
     assert ("right", "release") in acts[i:]  # the hand let the leaf go (clean up)
     assert world.trusses[0].state == "hanging"
     assert not blackboard.read("holding_leaf")
+
+
+def test_failed_base_move_for_the_bin_fails_the_truss_and_frees_the_cutter():
+    # the base move for the truss arrives, the one for the bin collides
+    rt, world, ex, per = fake_runtime([[]], script={"move_base": ["ok", "collision"]})
+    assert rt.run(max_sim_time=60)
+    o = outcome()
+    # a FAILURE of PositionBase[place] with the executor's reason, not a refused place
+    assert (o.outcome, o.reason) == ("failed", "base collision")
+    assert not rt.channel.refused
+    report = rt.channel.report()
+    failed = [p for p in report if p["status"] == "failed"]
+    assert [(p["node"], p["json"]["action"], p["reason"]) for p in failed] == [
+        ("PositionBase[place]", "move_base", "collision")
+    ]
+    i = report.index(failed[0])
+    assert report[i - 1]["json"]["action"] == "move"  # the truss carried out of the plants
+    after = [(p["json"]["action"], p["json"].get("id")) for p in report[i + 1 :]]
+    # the cutter let the truss go and went home (a retraction); no place was tried
+    assert after[:2] == [("release", "retract-left-release"), ("home", "retract-left")]
+    assert all(action != "place" for action, _ in after)
+    assert rt.arms.is_free("left") and rt.arms.is_free("right")
 
 
 def test_truss_dropped():

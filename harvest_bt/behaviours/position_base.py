@@ -15,9 +15,17 @@ Three goals:
   whole stretch of row again.
 
 The base moves by a ``move_base`` primitive sent on the channel (the channel's
-``move_base``), checked and recorded like every primitive.
-A base move the executor refuses or fails leaves the base where it is: the node still
-succeeds (the arms try from there) and says why in its feedback.
+``move_base``), checked and recorded like every primitive. The executor checks the
+swept path with the arms held as they are, so for ``place`` the arm holding the truss
+(still at the cut point, among the stems) first carries it out of the plants: a
+straight ``move`` back from the plant wall, or ``home`` if that fails (primitives of
+the branch ``owner`` that holds the arm).
+
+For ``truss`` and ``work`` a base move the executor refuses or fails leaves the base
+where it is: the node still succeeds (the arms try from there) and says why in its
+feedback. For ``place`` it is a FAILURE with the reason (``base collision``, ``carry
+ik_stalled``, ...): from where the base is the place is out of reach, so the branch's
+arm retracts (lets the truss go, goes home).
 """
 
 from __future__ import annotations
@@ -39,6 +47,10 @@ GOALS: tuple[str, ...] = ("truss", "place", "work")
 MIN_MOVE_M = 0.01
 #: Keep the place this far inside the arm's workspace box along y [m].
 PLACE_MARGIN_M = 0.05
+#: Before a base move for ``place`` the tool backs off the plant wall this far (-x) [m].
+CARRY_BACK_M = 0.15
+#: ... and rises this much [m].
+CARRY_UP_M = 0.03
 #: After the move, a truss seen within this of the old target is the target [m].
 RELOOK_MATCH_M = 0.12
 
@@ -59,6 +71,9 @@ class PositionBase(PerceivingNode):
             (False for a tree that leaves leaves alone).
         ask_cut: Goal ``truss``: ask the perceiver for the cut point (False: use the
             truss's position, for trees that do not ask Q3).
+        owner: Goal ``place``: the branch holding ``arm`` with the truss (the owner of
+            :class:`~harvest_bt.behaviours.cut_and_grip.CutAndGrip` and
+            :class:`~harvest_bt.behaviours.place.Place`).
     """
 
     SERVICES = ("clock", "channel", "perceiver", "observe", "decisions")
@@ -73,6 +88,7 @@ class PositionBase(PerceivingNode):
         speed: float = 1.0,
         with_leaf: bool = True,
         ask_cut: bool = True,
+        owner: str = "cut",
     ) -> None:
         if goal not in GOALS:
             raise SetupError(f"PositionBase: goal {goal!r}; valid goals: {list(GOALS)}")
@@ -84,7 +100,11 @@ class PositionBase(PerceivingNode):
         self.speed = float(speed)
         self.with_leaf = bool(with_leaf)
         self.ask_cut = bool(ask_cut)
+        self.owner = owner
         self._handle: Any = None
+        self._carry: Any = None
+        self._carry_plan: list[dict[str, Any]] = []
+        self._failure: tuple[str, str] | None = None
         self._rail_goal = 0.0
 
     # ---------------------------------------------------------------- geometry
@@ -139,8 +159,11 @@ class PositionBase(PerceivingNode):
 
     # ---------------------------------------------------------------- lifecycle
     def initialise(self) -> None:
-        """Choose the rail position and start the base towards it."""
+        """Choose the rail position; carry the truss home first (``place``), or start the base."""
         self._handle = None
+        self._carry = None
+        self._carry_plan = []
+        self._failure = None
         self.feedback_message = ""
         goal = self.goal_rail()
         if goal is None:
@@ -151,27 +174,136 @@ class PositionBase(PerceivingNode):
             self.feedback_message = "base stays"
             return
         self._rail_goal = goal
+        if self.goal == "place":
+            self._carry_plan = self._carry_primitives()
+            if self._carry_plan:
+                self._send_carry()
+                return
+        self._start_base()
+
+    def _carry_primitives(self) -> list[dict[str, Any]]:
+        """Primitives that take the branch's arm out of the plants before the base moves.
+
+        Nothing when the arm is not this branch's or is home (its last primitive was
+        ``home``). After a reach to a world target (the cut) the tool backs off
+        :data:`CARRY_BACK_M` from the plant wall (-x) and up :data:`CARRY_UP_M` in a
+        straight line, keeping its orientation; ``home`` follows only if that fails (a
+        joint-space home swings the hanging truss across the other arm).
+        """
+        arms = self.services.get("arms")
+        if arms is not None and arms.owner(self.arm) != self.owner:
+            return []  # not this branch's arm: leave it alone
+        sent = [
+            r
+            for r in self.service("channel").sent
+            if r.arm == self.arm and r.json.get("action") != "move_base"
+        ]
+        if not sent or sent[-1].json.get("action") == "home":
+            return []
+        home = {"arm": self.arm, "action": "home", "speed": self.speed}
+        last = sent[-1].json
+        target = last.get("target")
+        if last.get("frame", "world") != "world" or not isinstance(target, list):
+            return [home]
+        lo, _ = self._profile().arm(self.arm).workspace_at(float(self.bb.rail_position))
+        back = [
+            round(max(float(target[0]) - CARRY_BACK_M, lo[0] + PLACE_MARGIN_M), 5),
+            round(float(target[1]), 5),
+            round(float(target[2]) + CARRY_UP_M, 5),
+        ]
+        if back[0] >= float(target[0]) - 1e-3:
+            return [home]
+        return [{"arm": self.arm, "action": "move", "target": back, "speed": self.speed}, home]
+
+    def _send_carry(self) -> None:
+        primitive = self._carry_plan.pop(0)
         try:
-            self._handle = self.service("channel").move_base(
-                goal, node=self.name, speed=self.speed, truss=self.truss_id
+            self._carry = self.service("channel").send(
+                primitive, node=self.name, truss=self.truss_id
             )
         except HarvestBTError as exc:
-            self.feedback_message = f"base stays: {exc}"
+            if self._carry_plan:
+                self._send_carry()
+                return
+            self._failure = ("carry refused", f"{self.arm} arm cannot carry the truss: {exc}")
+            return
+        self.feedback_message = (
+            f"{self.arm} arm carries the truss out ({primitive['action']}) before the base moves"
+        )
+
+    def _start_base(self) -> None:
+        try:
+            self._handle = self.service("channel").move_base(
+                self._rail_goal, node=self.name, speed=self.speed, truss=self.truss_id
+            )
+        except HarvestBTError as exc:
+            if self.goal == "place":
+                self._failure = (
+                    "base refused",
+                    f"base move to rail {self._rail_goal:+.3f} m refused: {exc}",
+                )
+            else:
+                self.feedback_message = f"base stays: {exc}"
+
+    def _fail_place(self, reason: str, message: str) -> common.Status:
+        """FAILURE of goal ``place``; the branch's arm retracts (it cannot reach the place)."""
+        self._failure = None
+        arms = self.services.get("arms")
+        if arms is not None and arms.owner(self.arm) == self.owner:
+            arms.retract(self.arm, self.owner, f"{self.name} failed: {reason}")
+        return self.fail("failed", reason, f"{self.name}: {message}")
 
     def update(self) -> common.Status:
-        """Poll the base; on arrival look again (goal ``truss``)."""
+        """Poll the carry home and the base; on arrival look again (goal ``truss``)."""
+        channel = self.service("channel")
+        if self._failure is not None:
+            return self._fail_place(*self._failure)
+        if self._carry is not None:
+            result = channel.poll(self._carry)
+            if str(result.status) == "running":
+                return common.Status.RUNNING
+            record = channel.record_of(self._carry)
+            self._carry = None
+            if str(result.status) != "succeeded":
+                if self._carry_plan:  # the straight back-off failed: home instead
+                    self._send_carry()
+                    if self._failure is not None:
+                        return self._fail_place(*self._failure)
+                    return common.Status.RUNNING
+                detail = getattr(result, "detail", "") or ""
+                action = record.json.get("action", "?") if record else "?"
+                return self._fail_place(
+                    f"carry {result.reason}",
+                    f"{self.arm} {action} with the truss: {result.reason}"
+                    + (f" ({detail})" if detail else ""),
+                )
+            self._carry_plan = []
+            self._start_base()
+            if self._failure is not None:
+                return self._fail_place(*self._failure)
+            self.feedback_message = f"base to rail {self._rail_goal:+.3f} m"
+            return common.Status.RUNNING if self._handle is not None else common.Status.SUCCESS
         if self._handle is None:
             return common.Status.SUCCESS
-        result = self.service("channel").poll(self._handle)
+        result = channel.poll(self._handle)
         if str(result.status) == "running":
             return common.Status.RUNNING
         self._handle = None
-        executor = self.service("channel").executor
-        rail_now = getattr(executor, "rail_position", None)
+        rail_now = getattr(channel.executor, "rail_position", None)
         if str(result.status) != "succeeded":
-            self.feedback_message = f"base stays: {result.reason}"
             if callable(rail_now):
                 self.bb.rail_position = float(rail_now())
+            detail = getattr(result, "detail", "") or ""
+            if self.goal == "place":
+                return self._fail_place(
+                    f"base {result.reason}",
+                    f"base move to rail {self._rail_goal:+.3f} m {result.reason}"
+                    + (f" ({detail})" if detail else "")
+                    + f"; the {self.place} stays out of the {self.arm} arm's reach",
+                )
+            self.feedback_message = f"base stays: {result.reason}" + (
+                f" ({detail})" if detail else ""
+            )
             return common.Status.SUCCESS
         self.bb.rail_position = self._rail_goal
         self.feedback_message = f"at rail {self._rail_goal:+.3f} m"
@@ -197,7 +329,16 @@ class PositionBase(PerceivingNode):
         self.bb.target = min(near, key=lambda item: item[0])[1]
 
     def terminate(self, new_status: common.Status) -> None:
-        """Stop the base when preempted."""
-        if new_status == common.Status.INVALID and self._handle is not None:
+        """Stop the base (and a carry home) when preempted."""
+        if new_status != common.Status.INVALID:
+            return
+        if self._handle is not None:
             self.service("channel").cancel(self._handle)
             self._handle = None
+        if self._carry is not None:
+            carry, self._carry = self._carry, None
+            arms = self.services.get("arms")
+            if arms is not None and arms.owner(self.arm) == self.owner:
+                arms.retract(self.arm, self.owner, f"{self.name} preempted", handle=carry)
+            else:
+                self.service("channel").cancel(carry)
