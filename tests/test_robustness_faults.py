@@ -99,7 +99,7 @@ def test_one_bad_vlm_reply_on_q1_still_harvests(seed):
 
 
 def test_slip_on_the_way_to_the_bin_is_a_dropped_truss(seed):
-    _, result = _episode(FaultPlan.of("truss_slip", delay_s=0.5), seed)
+    _, result = _episode(FaultPlan.of("truss_slip", delay_s=0.2), seed)
     report = result.report.to_json()
     (truss,) = report["trusses"]
     assert truss["outcome"] == "dropped"
