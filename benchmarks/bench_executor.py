@@ -15,6 +15,10 @@ and their targets (issue 4):
 The bare loop (physics only, and one mink ``solve_ik`` + physics) is printed as the
 reference the executor's overhead is measured against. Wall-clock figures depend on
 what else runs on the machine; the per-CPU-second figure of the same run does less.
+``--profile`` splits the CPU time of one dual-arm control step by part (physics, IK
+collision rows, frame tasks, QP, commands, observation, actions, polls): 40x real time
+allows 250 us per 10 ms step, and physics alone takes ~150 us of it on the robot scene
+(measured on the project's 2-core machine).
 """
 
 from __future__ import annotations
