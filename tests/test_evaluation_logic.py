@@ -405,3 +405,18 @@ def test_pool_workers_start_with_egl_and_one_thread(tmp_path, start_method, monk
     assert len({o.record["worker"]["pid"] for o in outs}) <= 2
     # the parent's environment is restored afterwards
     assert "MUJOCO_GL" not in os.environ and "OMP_NUM_THREADS" not in os.environ
+
+
+def test_workers_are_recycled_after_max_tasks_per_child():
+    from evaluation_fakes import fake_env_episode
+
+    from harvest_bt.evaluation import LocalBackend
+
+    plan = make_plan(6, ["easy"], ["copick"])
+    outs = list(LocalBackend(1, max_tasks_per_child=2).run(fake_env_episode, plan))
+    assert all(o.ok for o in outs) and len(outs) == 6
+    pids = [o.record["worker"]["pid"] for o in outs]
+    assert len(set(pids)) == 3 and all(pids.count(p) == 2 for p in set(pids))
+    assert all(o.record["env"]["MUJOCO_GL"] == "egl" for o in outs)  # fresh ones too
+    with pytest.raises(EvaluationError, match="--max-tasks-per-child must be an integer >= 1"):
+        LocalBackend(1, max_tasks_per_child=0)

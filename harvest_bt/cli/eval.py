@@ -44,6 +44,12 @@ def register(subparsers: Any) -> None:
         default="spawn",
         help="local pool's worker start method",
     )
+    p.add_argument(
+        "--max-tasks-per-child",
+        type=int,
+        default=50,
+        help="local pool: fresh worker after this many episodes (bounds memory); 0: never",
+    )
     p.add_argument("--perceiver", choices=PERCEIVERS, default="color")
     p.add_argument(
         "--tree", default="copick", help=f"comma list of methods; valid: {','.join(METHODS)}"
@@ -89,9 +95,13 @@ def run(args: argparse.Namespace) -> int:
         plan = make_plan(
             args.episodes, parse_difficulties(args.difficulty), methods, args.seed_start, settings
         )
-        backend = make_backend(args.backend, args.workers, args.ray_address)
-        if args.backend == "local":
-            backend.start_method = args.start_method  # type: ignore[attr-defined]
+        backend = make_backend(
+            args.backend,
+            args.workers,
+            args.ray_address,
+            start_method=args.start_method,
+            max_tasks_per_child=args.max_tasks_per_child or None,
+        )
         command = "harvest-bt eval " + " ".join(shlex.quote(a) for a in sys.argv[2:])
         from harvest_bt.signals import terminate_as_interrupt
 

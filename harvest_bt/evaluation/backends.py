@@ -125,54 +125,75 @@ class LocalBackend:
         workers: Worker processes (>= 1); one episode each at a time.
         start_method: ``spawn`` (default: a fresh interpreter per worker, which never
             inherits a GL context or threads) or ``forkserver``.
+        max_tasks_per_child: Fresh worker processes after about this many episodes
+            each (None: never). Measured: a worker's peak RSS grows by ~1.3 MB per
+            episode (260 MB after 1, 740 MB after 374), so long runs should recycle.
     """
 
     name = "local"
 
-    def __init__(self, workers: int = 1, start_method: str = "spawn") -> None:
+    def __init__(
+        self, workers: int = 1, start_method: str = "spawn", max_tasks_per_child: int | None = None
+    ) -> None:
         if not (isinstance(workers, int) and workers >= 1):
             raise EvaluationError(f"--workers must be an integer >= 1, got {workers!r}")
         if start_method not in ("spawn", "forkserver"):
             raise EvaluationError(
                 f"start method {start_method!r} is not valid; valid: ['spawn', 'forkserver']"
             )
+        if max_tasks_per_child is not None and not (
+            isinstance(max_tasks_per_child, int) and max_tasks_per_child >= 1
+        ):
+            raise EvaluationError(
+                f"--max-tasks-per-child must be an integer >= 1, got {max_tasks_per_child!r}"
+            )
         self.workers = workers
         self.start_method = start_method
+        self.max_tasks_per_child = max_tasks_per_child
 
     def run(self, fn: EpisodeFn, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeOutcome]:
-        """Submit every episode to the pool; yield outcomes as they complete.
+        """Submit the episodes to the pool; yield outcomes as they complete.
 
-        Closing the generator early (an interrupt) cancels what has not started and
-        terminates the workers (their running episodes are run again on resume).
+        With ``max_tasks_per_child`` the plan runs in chunks of ``workers *
+        max_tasks_per_child`` episodes, each on a fresh pool (Python 3.11's own
+        ``max_tasks_per_child`` hangs when the work is submitted up front). Closing the
+        generator early (an interrupt) cancels what has not started and terminates the
+        workers (their running episodes are run again on resume).
         """
         if not specs:
             return
-        ctx = multiprocessing.get_context(self.start_method)
+        chunk = len(specs)
+        if self.max_tasks_per_child is not None:
+            chunk = self.workers * self.max_tasks_per_child
         with _environment(worker_env()):
-            pool = ProcessPoolExecutor(
-                max_workers=min(self.workers, len(specs)),
-                mp_context=ctx,
-                initializer=_init_worker,
-            )
-            completed = False
-            try:
-                pending: dict[Future[EpisodeOutcome], EpisodeSpec] = {
-                    pool.submit(call_episode, fn, s): s for s in specs
-                }
-                while pending:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        spec = pending.pop(fut)
-                        yield _result(fut, spec)
-                completed = True
-            finally:
-                if not completed:
-                    # Interrupted or closed early: the running episodes' results would
-                    # not be stored anyway, so stop the workers instead of waiting.
-                    for proc in list(getattr(pool, "_processes", {}).values()):
-                        with contextlib.suppress(Exception):
-                            proc.terminate()
-                pool.shutdown(wait=True, cancel_futures=True)
+            for i in range(0, len(specs), chunk):
+                yield from self._run_pool(fn, specs[i : i + chunk])
+
+    def _run_pool(self, fn: EpisodeFn, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeOutcome]:
+        pool = ProcessPoolExecutor(
+            max_workers=min(self.workers, len(specs)),
+            mp_context=multiprocessing.get_context(self.start_method),
+            initializer=_init_worker,
+        )
+        completed = False
+        try:
+            pending: dict[Future[EpisodeOutcome], EpisodeSpec] = {
+                pool.submit(call_episode, fn, s): s for s in specs
+            }
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    spec = pending.pop(fut)
+                    yield _result(fut, spec)
+            completed = True
+        finally:
+            if not completed:
+                # Interrupted or closed early: the running episodes' results would not
+                # be stored anyway, so stop the workers instead of waiting for them.
+                for proc in list(getattr(pool, "_processes", {}).values()):
+                    with contextlib.suppress(Exception):
+                        proc.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _result(fut: Future[EpisodeOutcome], spec: EpisodeSpec) -> EpisodeOutcome:
@@ -288,7 +309,13 @@ def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
         ) from exc
 
 
-def make_backend(name: str, workers: int, ray_address: str | None = None) -> Backend:
+def make_backend(
+    name: str,
+    workers: int,
+    ray_address: str | None = None,
+    start_method: str = "spawn",
+    max_tasks_per_child: int | None = None,
+) -> Backend:
     """The backend called ``name`` (``local`` or ``ray``).
 
     Raises:
@@ -297,7 +324,7 @@ def make_backend(name: str, workers: int, ray_address: str | None = None) -> Bac
     if name == "local":
         if ray_address:
             raise EvaluationError("--ray-address is only for --backend ray")
-        return LocalBackend(workers)
+        return LocalBackend(workers, start_method, max_tasks_per_child)
     if name == "ray":
         return RayBackend(workers, ray_address)
     raise EvaluationError(f"backend {name!r} is not valid; valid: {list(BACKENDS)}")
