@@ -15,6 +15,7 @@ Quaternions are ``(w, x, y, z)``, positions in [m], times in [s].
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -240,6 +241,7 @@ class CartesianPlan:
             raise TrajectoryError("a CartesianPlan needs at least one segment")
         self.segments = segments
         self._starts = np.cumsum([0.0] + [s.duration for s in segments])
+        self._start_list: list[float] = self._starts.tolist()
         self.duration: float = float(self._starts[-1])
 
     @property
@@ -257,9 +259,9 @@ class CartesianPlan:
         if t >= self.duration:
             last = self.segments[-1]
             return last.p1.copy(), last.q1.copy()
-        i = int(np.searchsorted(self._starts, t, side="right")) - 1
+        i = bisect.bisect_right(self._start_list, t) - 1
         i = min(max(i, 0), len(self.segments) - 1)
-        return self.segments[i].sample(t - float(self._starts[i]))
+        return self.segments[i].sample(t - self._start_list[i])
 
     def velocity(self, t: float, h: float = 1e-3) -> np.ndarray:
         """Linear velocity at ``t`` [s] in [m/s] (central difference)."""
