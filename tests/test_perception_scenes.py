@@ -232,3 +232,42 @@ def test_color_default_demo_scene_easy_truss_cut_point():
     for i in range(3):
         xy = world.model.body(f"plant{i}/stem").pos[:2]
         assert min(np.hypot(*(np.asarray(s.xy) - xy)) for s in stems) < 0.005
+
+
+def test_color_demo_moderate_truss_cut_point_after_leaf_lift():
+    # docs/integration_notes.md section 7: in the demo (seed 0, mixed), after the right
+    # hand lifts the leaf of plant1/truss0 (moderate), the truss's rachis hangs near
+    # vertical among its fruit and piles up in depth like a stem; taken for the truss's
+    # stem, it put the cut point 148 mm off, in the air in front of the plant wall.
+    from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode
+
+    asked = []
+
+    class RecordingColorPerceiver(ColorPerceiver):
+        def cut_point(self, obs, truss):
+            a = super().cut_point(obs, truss)
+            asked.append((obs, truss, a, self._stems(self._frame(obs))))
+            return a
+
+    world = MujocoWorld(0, "mixed")
+    world.make_perceiver = lambda name: RecordingColorPerceiver()
+    result = run_episode(world, EpisodeConfig(seed=0, difficulty="mixed"))
+    row = next(t for t in result.report.to_json()["trusses"] if t["id"] == "plant1/truss0")
+    assert row["difficulty"] == "moderate"
+    assert row["leaf_attempts"] >= 1, row
+    truth = world.manifest.truss("plant1/truss0")
+    centre = np.mean(truth.fruit_centres, 0)
+    mine = [q for q in asked if np.linalg.norm(np.asarray(q[1].position) - centre) < 0.12]
+    assert len(mine) >= 2, "expected Q3 before and after the leaf lift"
+    obs, _, a, stems = mine[-1]
+    # The state of the note is reached: besides plant1's stem, a stem-like pile in
+    # front of it (the hanging rachis, ~11 cm nearer the camera).
+    stem_xy = world.model.body("plant1/stem").pos[:2]
+    assert any(
+        np.asarray(s.xy)[0] < stem_xy[0] - 0.05 and abs(s.xy[1] - stem_xy[1]) < 0.03 for s in stems
+    ), stems
+    for _, _, q, _ in mine:
+        err_mm = 1e3 * np.linalg.norm(np.asarray(q.point) - np.asarray(truth.cut_point))
+        assert err_mm < 15.0, (err_mm, q.evidence)
+    assert row["cut_error_mm"] < 15.0, row
+    assert np.hypot(*(np.asarray(a.evidence["stem_axis_xy"]) - stem_xy)) < 0.005, a.evidence

@@ -637,10 +637,21 @@ class ColorPerceiver:
 
         In 3D first: of the stems seen in depth, the one the truss's strand comes
         closest to (a peduncle starts at its stem; a neighbour's is a plant spacing
-        away); else the brown component above the truss in the image.
+        away), among those behind the truss's fruit (a rachis hanging vertically, or a
+        lifted leaf's petiole, among the fruit piles up like a stem too); else the
+        brown component above the truss in the image.
         """
         if pts is not None and len(pts):
-            hit = nearest_stem(self._stems(self._frame(obs)), pts, self.config.kink_reach_m)
+            c = self.config
+            cam = obs.cam_to_world[:2, 3]
+            fruit = obs.pixel_to_world(g.centroid[0], g.centroid[1], g.depth + c.fruit_radius_m)
+            reach = float(np.linalg.norm(fruit[:2] - cam)) + c.stem_behind_m
+            behind = [
+                st
+                for st in self._stems(self._frame(obs))
+                if float(np.linalg.norm(np.asarray(st.xy) - cam)) >= reach
+            ]
+            hit = nearest_stem(behind, pts, c.kink_reach_m)
             if hit is not None:
                 return np.asarray(hit[0].xy, float), "depth"
         st = self._stem(roi, g, px_per_m(obs, g.depth))

@@ -57,6 +57,10 @@ class ColorConfig:
         kink_reach_m: Strand points farther than this from the stem are not fitted [m].
         kink_min_bend: Least rachis-minus-peduncle tilt accepted as a bend in [rad].
         stem_reach_m: The truss's stem passes within this of its top fruit in [m].
+        stem_behind_m: A stem seen in depth is the truss's own only when its axis is
+            at least this much farther from the camera (horizontally) than the truss's
+            fruit centroid: trusses hang in front of their stem, and a vertical rachis
+            or a lifted leaf's petiole among the fruit also piles up like a stem [m].
         stem_min_share: Brown components smaller than this share of the largest are
             not stems (shaded fruit edges, specks).
         stem_strand_tol_m: A stem farther than this from where the truss's rachis leads
@@ -114,6 +118,7 @@ class ColorConfig:
     kink_reach_m: float = 0.16
     kink_min_bend: float = 0.12
     stem_reach_m: float = 0.12
+    stem_behind_m: float = 0.03
     stem_min_share: float = 0.25
     stem_strand_tol_m: float = 0.06
     strand_extension_m: float = 0.02
