@@ -141,9 +141,13 @@ class CameraRenderer:
         mujoco.mjr_readPixels(self._rgb, self._depth, self._viewport, self._con)
 
     def _linear_depth(self) -> NDArray[np.float32]:
-        d = np.flipud(self._depth)
-        near, far = self._near, self._far
-        return (near / (1.0 - d * (1.0 - near / far))).astype(np.float32)
+        # In float32 throughout: no float64 temporaries of the whole image.
+        near = np.float32(self._near)
+        k = np.float32(1.0 - self._near / self._far)
+        out = np.multiply(self._depth[::-1], -k)
+        out += np.float32(1.0)
+        np.divide(near, out, out=out)
+        return out
 
     def rgbd(
         self, data: mujoco.MjData, option: mujoco.MjvOption | None = None
