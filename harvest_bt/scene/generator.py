@@ -332,9 +332,13 @@ def generate(
             g = t.geometry
             sub = np.random.default_rng([seed, k, tries[k], 1])
             side = 0 if trusses_per_plant == 1 else (1 if (t.plant + t.index) % 2 == 0 else -1)
-            new_g = plant.sample_truss(
-                sub, stems[t.plant], float(g.attach[2]), g.ripeness, side=side
-            )
+            # Something rigid (another truss, a stem) hides this one where it hangs:
+            # regrow it at a new height within its slot on the stem, not the same one.
+            if trusses_per_plant > 1:
+                z = 1.40 - slot * (t.index + float(sub.uniform(0.1, 0.9)))
+            else:
+                z = float(sub.uniform(1.18, 1.38))
+            new_g = plant.sample_truss(sub, stems[t.plant], z, g.ripeness, side=side)
             plans[k] = _TrussPlan(t.plant, t.index, t.difficulty, new_g, t.view_rail)
             redo.add(k)
         for k in sorted(redo):
