@@ -24,7 +24,20 @@ class ResourceNotFoundError(HarvestBTError):
 
 
 def _root(package: str) -> Path:
-    return Path(str(resources.files(package)))
+    """Folder of a data package, installed or in a source checkout.
+
+    Installed (wheel or editable), ``primitives.schemas`` and ``primitives.scenes`` are
+    importable packages. When ``primitives`` is imported from a source checkout instead
+    (e.g. ``python -m pytest`` in the repository puts the checkout first on
+    ``sys.path``), they are not, and the folders sit beside the ``primitives`` folder.
+    """
+    try:
+        return Path(str(resources.files(package)))
+    except ModuleNotFoundError:
+        folder = Path(__file__).resolve().parent.parent / package.rsplit(".", 1)[-1]
+        if folder.is_dir():
+            return folder
+        raise
 
 
 def schemas_dir() -> Path:
