@@ -222,7 +222,11 @@ def run_episode(
         from harvest_bt.episode_recording import attach_recording, log_ground_truth
 
         attach_recording(
-            runtime, recorder, getattr(world, "model", None), getattr(world, "data", None)
+            runtime,
+            recorder,
+            getattr(world, "model", None),
+            getattr(world, "data", None),
+            last_frame=getattr(observe, "last_frame", None),
         )
         log_ground_truth(recorder, list(world.trusses))
     finished = False

@@ -7,16 +7,22 @@
   (the recorder keeps them to ~25 Hz of simulated time); markers for every leaf grasp
   point and estimated cut point the perceiver gave, and each truss's true cut point,
   labelled ``ground truth (scoring only)``;
-- ``camera/``: the frame each time a node renders the head camera (only then);
-- ``tree/``: the graph once, every node's status after each tick (a post-tick handler);
+- ``camera/``: the frame each time a node renders the head camera (only then), with the
+  paper's leaf mask (HSV rule, computed from the image for display) and the trusses
+  ``find_trusses`` detected drawn on it;
+- ``tree/``: the graph once, every node's status after each tick (a post-tick handler),
+  and the blackboard keys that changed;
 - ``primitives/<arm>``: every primitive exactly as the channel sent it to the
   executor, and its result when it ends;
 - ``perception/<question>``: every decision of the decision log;
-- ``metrics/``: ``trusses_harvested`` (so far) and ``real_time_factor``.
+- ``metrics/``: ``trusses_harvested`` (so far), ``real_time_factor``, per arm the tool
+  error (IK target against the reached tool position, [mm]) and the joint positions;
+  ``world/markers/ik_target/<arm>`` and ``world/markers/tool/<arm>`` show the two.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -32,14 +38,32 @@ CUT_COLOR = (255, 200, 0)
 TRUE_COLOR = (255, 0, 255)
 
 
-def recording_observe(observe: Callable[[], Any], recorder: Any) -> Callable[[], Any]:
-    """``observe`` that also logs each rendered frame to ``camera/``."""
+def leaf_mask(rgb: Any) -> Any:
+    """The paper's leaf rule on an RGB image (for display): hue 17-42, S and V > 40."""
+    from harvest_bt.perception.segmentation import LEAF_BAND, to_hsv
+
+    return LEAF_BAND.mask(to_hsv(rgb))
+
+
+def recording_observe(
+    observe: Callable[[], Any], recorder: Any, last: dict[str, Any] | None = None
+) -> Callable[[], Any]:
+    """``observe`` that also logs each rendered frame (and its leaf mask) to ``camera/``.
+
+    Args:
+        observe: Renders the head camera.
+        recorder: The recorder.
+        last: If given, ``last["obs"]`` is set to the latest frame (for the detections).
+    """
+    frames = last if last is not None else {}
 
     def wrapped() -> Any:
         obs = observe()
-        recorder.log_camera(obs)
+        recorder.log_camera(obs, leaf_mask=leaf_mask(obs.rgb))
+        frames["obs"] = obs
         return obs
 
+    wrapped.last_frame = frames  # type: ignore[attr-defined]
     return wrapped
 
 
@@ -55,7 +79,35 @@ def log_ground_truth(recorder: Any, trusses: list[Any]) -> None:
         )
 
 
-def attach_recording(runtime: Any, recorder: Any, model: Any = None, data: Any = None) -> None:
+def _dist(a: Any, b: Any) -> float:
+    return math.dist(tuple(a), tuple(b))
+
+
+def _arm_joints(executor: Any) -> dict[str, tuple[Any, list[str], int]]:
+    """Per arm: qpos addresses, joint names and tool site id (empty for a fake executor)."""
+    ik = getattr(executor, "ik", None)
+    model = getattr(executor, "model", None)
+    if ik is None or model is None or not hasattr(executor, "commanded_tool_pose"):
+        return {}
+    out = {}
+    for arm in ("left", "right"):
+        side = ik.arms[arm]
+        names = [
+            model.joint(j).name
+            for j in range(model.njnt)
+            if model.jnt_qposadr[j] in set(int(a) for a in side.qadr)
+        ]
+        out[arm] = (side.qadr, names, int(side.site))
+    return out
+
+
+def attach_recording(
+    runtime: Any,
+    recorder: Any,
+    model: Any = None,
+    data: Any = None,
+    last_frame: dict[str, Any] | None = None,
+) -> None:
     """Hook ``recorder`` into ``runtime`` (call before the first tick).
 
     Args:
@@ -63,8 +115,11 @@ def attach_recording(runtime: Any, recorder: Any, model: Any = None, data: Any =
         recorder: A recorder (``Recorder`` or ``NullRecorder``).
         model: MuJoCo model whose bodies are logged, or None (no ``world/`` poses).
         data: Its data.
+        last_frame: The ``last_frame`` dict of :func:`recording_observe` (its latest
+            frame gets the ``find_trusses`` detections drawn on it), or None.
     """
     clock = runtime.clock
+    last_frame = last_frame if last_frame is not None else {}
     wall0 = time.perf_counter()
     sim0 = clock.now()
 
@@ -78,9 +133,7 @@ def attach_recording(runtime: Any, recorder: Any, model: Any = None, data: Any =
         runtime.step_hooks.append(lambda: recorder.log_body_poses(model, data))
     recorder.log_tree(runtime.tree.root)
     runtime.tree.add_post_tick_handler(
-        recorder.tree_post_tick_handler(
-            tick_counter=lambda: clock.tick, sim_time=clock.now, blackboard=False
-        )
+        recorder.tree_post_tick_handler(tick_counter=lambda: clock.tick, sim_time=clock.now)
     )
 
     def sent(record: Any) -> None:
@@ -99,6 +152,9 @@ def attach_recording(runtime: Any, recorder: Any, model: Any = None, data: Any =
         stamp()
         answer = decision.raw if decision.raw is not None else decision.answer
         recorder.log_perception(decision.question, answer, truss=decision.truss or None)
+        trusses = getattr(decision.raw, "trusses", None)
+        if decision.question == "find_trusses" and trusses and "obs" in last_frame:
+            recorder.log_camera(last_frame["obs"], detections=list(trusses))
         point = decision.answer.get("point") if isinstance(decision.answer, dict) else None
         if point is None:
             return
@@ -116,7 +172,18 @@ def attach_recording(runtime: Any, recorder: Any, model: Any = None, data: Any =
 
     runtime.decisions.listeners.append(decided)
 
+    executor = runtime.channel.executor
+    arm_joints = _arm_joints(executor)
+
     def metrics(_tree: Any) -> None:
+        for arm, (qadr, names, site) in arm_joints.items():
+            target, _ = executor.commanded_tool_pose(arm)
+            reached = executor.data.site_xpos[site]
+            recorder.log_scalar(f"tool_error_mm/{arm}", 1000.0 * float(_dist(target, reached)))
+            for name, q in zip(names, executor.data.qpos[qadr], strict=True):
+                recorder.log_scalar(f"joints/{name}", float(q))
+            recorder.log_marker(f"ik_target/{arm}", list(target), label=f"{arm} IK target")
+            recorder.log_marker(f"tool/{arm}", list(reached), label=f"{arm} tool (reached)")
         outcomes = blackboard.read("outcomes") or {}
         harvested = sum(getattr(o, "outcome", "") == "harvested" for o in outcomes.values())
         recorder.log_scalar("trusses_harvested", float(harvested))

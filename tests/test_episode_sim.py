@@ -93,6 +93,19 @@ def test_recording_of_the_episode_has_the_expected_entities(easy_run):
         assert any(p.startswith(prefix) for p in paths), (prefix, sorted(paths)[:20])
     assert "/primitives/left" in paths and "/primitives/left/result" in paths
     assert "/perception/cut_point" in paths
+    # Overlays, blackboard, tool error against the IK target, joint positions (issue 7).
+    for path in (
+        "/camera/image/leaf_mask",
+        "/camera/image/detections",
+        "/tree/blackboard",
+        "/metrics/tool_error_mm/left",
+        "/metrics/tool_error_mm/right",
+        "/metrics/joints/left/wrist_1",
+        "/metrics/joints/right/elbow",
+        "/world/markers/ik_target/left",
+        "/world/markers/tool/right",
+    ):
+        assert path in paths, path
     logged = [json.loads(r.value) for r in rec.texts("primitives/left")]
     assert logged == [p for p in sent if p["arm"] == "left"]  # move_base included
     labels = [

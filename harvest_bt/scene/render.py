@@ -123,6 +123,11 @@ class CameraRenderer:
         self._far = model.vis.map.zfar * extent
 
     def _render(self, data: mujoco.MjData, option: mujoco.MjvOption, segment: bool) -> None:
+        # Another GL user in the process (a mujoco.Renderer, a viewer) may have made its
+        # own context current or bound its framebuffer: make ours current every time,
+        # or pixels are read from someone else's buffer.
+        _GL["ctx"].make_current()  # type: ignore[attr-defined]
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
         mujoco.mjv_updateScene(
             self.model,
             data,
