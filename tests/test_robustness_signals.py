@@ -87,7 +87,7 @@ def test_execute_stops_cleanly(tmp_path, sig):
     rrd, report = tmp_path / "run.rrd", tmp_path / "run.json"
     proc = _start(tmp_path, "execute", str(EXAMPLE), "--rrd", str(rrd), "--report", str(report))
     _wait_for(rrd, proc)
-    time.sleep(2.0)  # the base has moved, the hand is on its way
+    time.sleep(0.5)  # early in the file (the whole file runs in ~2 s on an idle machine)
     rc, took, text = _interrupt(proc, sig)
     assert rc == CODES[sig], text
     assert took < PROMPT_S
