@@ -64,7 +64,9 @@ def test_demo_stops_cleanly(tmp_path, sig):
     rrd, report = tmp_path / "demo.rrd", tmp_path / "demo.json"
     proc = _start(
         tmp_path,
-        *("demo", "--difficulty", "easy", "--seed", "0", "--perceiver", "oracle", "--no-noise"),
+        # The mixed row (three trusses, ~8 s wall idle): still running when the signal
+        # comes (a single easy truss now finishes in about 2 s).
+        *("demo", "--difficulty", "mixed", "--seed", "0", "--perceiver", "oracle", "--no-noise"),
         *("--rrd", str(rrd), "--report", str(report)),
     )
     _wait_for(rrd, proc)
