@@ -11,7 +11,7 @@
   paper's leaf mask (HSV rule, computed from the image for display) and the trusses
   ``find_trusses`` detected drawn on it;
 - ``tree/``: the graph once, every node's status after each tick (a post-tick handler),
-  and the blackboard keys that changed;
+  and the blackboard keys that changed (sampled every :data:`ARM_METRICS_EVERY` ticks);
 - ``primitives/<arm>``: every primitive exactly as the channel sent it to the
   executor, and its result when it ends;
 - ``perception/<question>``: every decision of the decision log;
@@ -27,10 +27,18 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+import py_trees
+
 from harvest_bt.behaviours import blackboard
+from harvest_bt.recording.base import blackboard_changes
 
 #: Label of markers that show ground truth (never used by the tree).
 GROUND_TRUTH_LABEL = "ground truth (scoring only)"
+
+#: Arm metrics (tool error, joint positions, IK-target and tool markers) and blackboard
+#: changes every this many
+#: ticks (5 ticks = 0.25 s of simulated time at the default 5 control steps per tick).
+ARM_METRICS_EVERY = 5
 
 #: Colours of the markers (RGB).
 LEAF_COLOR = (40, 200, 255)
@@ -133,7 +141,9 @@ def attach_recording(
         runtime.step_hooks.append(lambda: recorder.log_body_poses(model, data))
     recorder.log_tree(runtime.tree.root)
     runtime.tree.add_post_tick_handler(
-        recorder.tree_post_tick_handler(tick_counter=lambda: clock.tick, sim_time=clock.now)
+        recorder.tree_post_tick_handler(
+            tick_counter=lambda: clock.tick, sim_time=clock.now, blackboard=False
+        )
     )
 
     def sent(record: Any) -> None:
@@ -175,7 +185,7 @@ def attach_recording(
     executor = runtime.channel.executor
     arm_joints = _arm_joints(executor)
 
-    def metrics(_tree: Any) -> None:
+    def log_arms() -> None:
         for arm, (qadr, names, site) in arm_joints.items():
             target, _ = executor.commanded_tool_pose(arm)
             reached = executor.data.site_xpos[site]
@@ -184,6 +194,17 @@ def attach_recording(
                 recorder.log_scalar(f"joints/{name}", float(q))
             recorder.log_marker(f"ik_target/{arm}", list(target), label=f"{arm} IK target")
             recorder.log_marker(f"tool/{arm}", list(reached), label=f"{arm} tool (reached)")
+
+    board: dict[str, Any] = {}
+
+    def metrics(_tree: Any) -> None:
+        if clock.tick % ARM_METRICS_EVERY == 0:
+            log_arms()
+            # Blackboard changes since the last sample (comparing every key every tick
+            # cost ~18 % of the episode's wall time).
+            recorder.log_blackboard(
+                blackboard_changes(board, py_trees.blackboard.Blackboard.storage)
+            )
         outcomes = blackboard.read("outcomes") or {}
         harvested = sum(getattr(o, "outcome", "") == "harvested" for o in outcomes.values())
         recorder.log_scalar("trusses_harvested", float(harvested))

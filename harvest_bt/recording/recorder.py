@@ -6,6 +6,7 @@ It owns its own ``rr.RecordingStream`` (never the global one), so several record
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -587,5 +588,13 @@ def _boxes(detections: Sequence[Any] | Mapping[str, Any]) -> tuple[np.ndarray, l
 def _short(value: Any, limit: int = 200) -> str:
     if isinstance(value, np.ndarray):
         return f"array{value.shape} {value.dtype}"
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        # Only the first fields: a dataclass repr of images or answers with evidence
+        # costs milliseconds per tick, and only 200 characters are kept anyway.
+        parts = []
+        for f in dataclasses.fields(value)[:4]:
+            parts.append(f"{f.name}={_short(getattr(value, f.name), 60)}")
+        text = f"{type(value).__name__}({', '.join(parts)}, ...)"
+        return text if len(text) <= limit else text[: limit - 3] + "..."
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
