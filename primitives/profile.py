@@ -17,6 +17,20 @@ from primitives.exceptions import HarvestBTError
 Vec3Tuple = tuple[float, float, float]
 ArmName = Literal["left", "right"]
 
+#: The two arms, in the order every per-arm loop uses.
+ARMS: tuple[ArmName, ArmName] = ("left", "right")
+
+#: Arm joint names without the ``left/`` / ``right/`` prefix, base to tool (both arms are
+#: built from one MJCF source, so the names are the same on both).
+ARM_JOINTS: tuple[str, ...] = (
+    "shoulder_pan",
+    "shoulder_lift",
+    "elbow",
+    "wrist_1",
+    "wrist_2",
+    "wrist_3",
+)
+
 
 class ProfileError(HarvestBTError):
     """A robot profile is inconsistent, or a named robot profile does not exist."""

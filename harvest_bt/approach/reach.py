@@ -19,9 +19,9 @@ from numpy.typing import NDArray
 
 from harvest_bt.approach.errors import ApproachError
 from primitives.executor.arm import quat_from_approach
+from primitives.profile import ARM_JOINTS
 
 Array = NDArray[np.float64]
-ARM_JOINTS = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 
 
 @dataclass(frozen=True)

@@ -22,20 +22,10 @@ from typing import Literal
 import mujoco
 import numpy as np
 
+from primitives.profile import ARM_JOINTS, ARMS
 from primitives.resources import scenes_dir
 
 Arm = Literal["left", "right"]
-ARMS: tuple[Arm, Arm] = ("left", "right")
-
-#: Arm joint names without prefix, base to tool (one source for both arms).
-ARM_JOINTS: tuple[str, ...] = (
-    "shoulder_pan",
-    "shoulder_lift",
-    "elbow",
-    "wrist_1",
-    "wrist_2",
-    "wrist_3",
-)
 
 #: Joint speed limits in [rad/s] (hinges) or [m/s] (slides), by full joint name.
 VELOCITY_LIMITS: dict[str, float] = {

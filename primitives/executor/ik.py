@@ -35,22 +35,13 @@ import mujoco
 import numpy as np
 
 from primitives.exceptions import HarvestBTError
+from primitives.profile import ARM_JOINTS, ARMS
 
 try:  # mink's compiled Lie-group ops (present in mink's wheels)
     from mink.lie import _lie_ops_c as _lie
 except ImportError:  # pragma: no cover - pure-Python mink build
     _lie = None
 
-#: Arm joint names (without the ``left/`` / ``right/`` prefix), base to tool.
-ARM_JOINTS: tuple[str, ...] = (
-    "shoulder_pan",
-    "shoulder_lift",
-    "elbow",
-    "wrist_1",
-    "wrist_2",
-    "wrist_3",
-)
-ARMS: tuple[str, ...] = ("left", "right")
 
 #: Minimum distance the IK keeps between the arms and from rigid parts [m].
 MIN_DISTANCE_M: float = 0.02
