@@ -24,6 +24,7 @@ about ten times faster in a scene with many passive dofs.
 
 from __future__ import annotations
 
+import copy
 import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -60,6 +61,10 @@ DETECTION_MARGIN_M: float = 0.025
 COLLISION_STEP_FRACTION: float = 0.5
 #: mink's configuration-limit gain (its default).
 CONFIGURATION_LIMIT_GAIN: float = 0.95
+#: The IK keeps each arm joint this far inside its range [rad]: the position servos lag
+#: and contacts push, so a target on the limit itself ended ~0.01 rad past it (measured),
+#: which the tree's joint-limit guard then rightly reports as a hit.
+JOINT_LIMIT_MARGIN_RAD: float = 0.05
 #: Weight of a joint-space step (joint path or stop) in the IK QP [1/rad].
 JOINT_STEP_COST: float = 10.0
 #: Global Levenberg-Marquardt damping of the IK QP.
@@ -75,6 +80,19 @@ FRAME_LM_DAMPING: float = 1e-3
 RIGID_PARTS: tuple[str, ...] = ("trellis", "bin")
 SOLVER = "daqp"
 _EYE6 = np.eye(6)
+
+
+def _narrowed(model: mujoco.MjModel, arms: Mapping[str, ArmIndex]) -> mujoco.MjModel:
+    """A copy of ``model`` whose arm joint ranges are :data:`JOINT_LIMIT_MARGIN_RAD` narrower.
+
+    For mink's :class:`~mink.ConfigurationLimit` (the reference solver), so that it keeps
+    the same margin as the reduced QP; tool and passive joints keep their ranges.
+    """
+    narrowed = copy.deepcopy(model)
+    for idx in arms.values():
+        narrowed.jnt_range[idx.joints, 0] += JOINT_LIMIT_MARGIN_RAD
+        narrowed.jnt_range[idx.joints, 1] -= JOINT_LIMIT_MARGIN_RAD
+    return narrowed
 
 
 class IKError(HarvestBTError):
@@ -568,7 +586,7 @@ class DualArmIK:
         self.collision_gain = float(collision_gain)
         self._no_lower = np.full(len(self.pairs), -1e30)  # rows have no lower bound
         self.limits: list[mink.Limit] = [
-            mink.ConfigurationLimit(model, gain=CONFIGURATION_LIMIT_GAIN),
+            mink.ConfigurationLimit(_narrowed(model, self.arms), gain=CONFIGURATION_LIMIT_GAIN),
             mink.VelocityLimit(model, {n: joint_speed_limits[n] for n in arm_joint_names}),
             self.collision_limit,
         ]
@@ -584,8 +602,8 @@ class DualArmIK:
         for arm in ARMS:
             idx = self.arms[arm]
             self._qadr_of_dof[idx.dofadr] = idx.qadr
-            self._q_lo[idx.dofadr] = idx.lower
-            self._q_hi[idx.dofadr] = idx.upper
+            self._q_lo[idx.dofadr] = idx.lower + JOINT_LIMIT_MARGIN_RAD
+            self._q_hi[idx.dofadr] = idx.upper - JOINT_LIMIT_MARGIN_RAD
             self._vmax[idx.dofadr] = [joint_speed_limits[f"{arm}/{j}"] for j in ARM_JOINTS]
         self._posture_q = np.array(model.qpos0 if posture is None else posture, dtype=float)
         self._posture_w = POSTURE_COST
@@ -727,6 +745,7 @@ class DualArmIK:
         # Configuration limit (mink's gain) and velocity limit as simple bounds on dq.
         upper = np.minimum(self._cfg_gain * (qp.q_hi - qc), qp.vmax_dt)
         lower = np.maximum(-self._cfg_gain * (qc - qp.q_lo), -qp.vmax_dt)
+        upper = np.maximum(upper, lower)  # a joint beyond its margin: back in, never infeasible
         self.collision_limit.set_driven(driven)
         g, h = self.collision_limit.rows(data, self.dt, qp.cols, measured)
         if len(h):
