@@ -5,8 +5,13 @@ trusses_per_plant=1, plant_spacing=0.2)`` per class and the mixed row
 ``["easy", "moderate", "hard"]`` over 3 plants, and the demo's default row
 (``default_scene``: 3 plants x 2 trusses, seeded mix). Behaviour-tree tuning runs
 against exactly these scenes, so changes to the generator must leave them byte for
-byte identical: the fingerprint of a scene is the sha256 of its MJCF text and its
-manifest as JSON (sorted keys).
+byte identical. Two fingerprints per scene:
+
+- ``plants``: sha256 of the manifest JSON (sorted keys) and of the MJCF elements the
+  generator adds (every ``plant*`` body and equality, serialised by ElementTree): what
+  the generator decides, whatever happens to the robot's files;
+- ``scene``: sha256 of the whole MJCF text and the manifest JSON; it also changes when
+  the robot or greenhouse files change (then rerun ``--write`` if the change is meant).
 
 Run ``python tests/golden/scene_fingerprints.py`` to print the current fingerprints,
 ``--write`` to rewrite ``scene_fingerprints.json`` (only when a change of these scenes
@@ -18,6 +23,7 @@ from __future__ import annotations
 import hashlib
 import json
 import sys
+import xml.etree.ElementTree as ET
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -52,16 +58,23 @@ def cases() -> Iterator[tuple[str, dict[str, Any]]]:
     yield "default/p3/t2/s0", {"seed": 0, "difficulty": None, "n_plants": 3, "trusses_per_plant": 2}
 
 
-def fingerprint(xml: str, manifest: dict[str, Any]) -> str:
-    """sha256 of the MJCF text and the manifest JSON (sorted keys)."""
-    h = hashlib.sha256()
-    h.update(xml.encode())
-    h.update(b"\0")
-    h.update(json.dumps(manifest, sort_keys=True).encode())
-    return h.hexdigest()
+def fingerprint(xml: str, manifest: dict[str, Any]) -> dict[str, str]:
+    """The ``scene`` and ``plants`` fingerprints (sha256 hex) of one generated scene."""
+    text = json.dumps(manifest, sort_keys=True).encode()
+    whole = hashlib.sha256(xml.encode() + b"\0" + text).hexdigest()
+    root = ET.fromstring(xml)
+    parts = [
+        ET.tostring(el)
+        for section in ("worldbody", "equality")
+        for parent in root.iter(section)
+        for el in parent
+        if el.get("name", "").startswith("plant")
+    ]
+    plants = hashlib.sha256(b"\0".join([text, *parts])).hexdigest()
+    return {"plants": plants, "scene": whole}
 
 
-def compute(keys: set[str] | None = None) -> dict[str, str]:
+def compute(keys: set[str] | None = None) -> dict[str, dict[str, str]]:
     """Fingerprints of the cases (all, or only ``keys``)."""
     from harvest_bt.scene import generate
 
@@ -82,9 +95,11 @@ def main() -> None:
         print(f"wrote {len(prints)} fingerprints to {GOLDEN}")
         return
     golden = json.loads(GOLDEN.read_text()) if GOLDEN.exists() else {}
-    changed = [k for k, v in prints.items() if golden.get(k) != v]
-    print(f"{len(prints)} scenes, {len(changed)} differ from {GOLDEN.name}: {changed}")
-    sys.exit(1 if changed else 0)
+    for kind in ("plants", "scene"):
+        changed = [k for k, v in prints.items() if golden.get(k, {}).get(kind) != v[kind]]
+        print(f"{kind}: {len(changed)} of {len(prints)} scenes differ from {GOLDEN.name}")
+        print("  " + " ".join(changed[:20]) + (" ..." if len(changed) > 20 else ""))
+    sys.exit(1 if any(golden.get(k) != v for k, v in prints.items()) else 0)
 
 
 if __name__ == "__main__":
