@@ -77,6 +77,11 @@ class ColorConfig:
         fruit_link_m: Fruit centres closer than this belong to one truss in [m].
         min_fruit_per_rachis: A cluster is split between rachises only when each
             part keeps at least this many fruit.
+        rachis_fruit_tol_m: Fruit centres of one truss lie within this (RMS) of one
+            3D line, its rachis, in [m] (they alternate sides by about a radius);
+            clusters that stray more are tried as two lines.
+        rachis_split_m: Two lines' fruit this far (mean) off each other's line are
+            two trusses (a neighbour plant's) in [m].
         fruit_min_radius_m: Smallest visible fruit radius counted as a fruit in [m].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
@@ -128,6 +133,8 @@ class ColorConfig:
     grouping: str = "fruits"
     fruit_link_m: float = 0.08
     min_fruit_per_rachis: int = 2
+    rachis_fruit_tol_m: float = 0.035
+    rachis_split_m: float = 0.06
     fruit_min_radius_m: float = 0.008
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2

@@ -272,6 +272,8 @@ def fruit_groups(
         for i, j in zip(*np.nonzero(np.triu(near, 1)), strict=True):
             parent[find(int(i))] = find(int(j))
     truss_of_fruit = [find(i) for i in range(n)]
+    if n:
+        truss_of_fruit = split_by_lines(cfg, np.asarray(centres), truss_of_fruit)
     if strands is not None:
         truss_of_fruit = _split_fruit_by_rachis(cfg, fruits, truss_of_fruit, strands, scale)
     # Blobs: their fruit's truss; without fruit, the nearest truss in 3D.
@@ -331,6 +333,135 @@ def fruit_groups(
         )
     groups.sort(key=lambda g: g.centroid[0])
     return groups
+
+
+def _line_res(pts: NDArray[np.float64], sel: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """Distances of points to the principal-axis line of the selected ones [m]."""
+    q = pts[sel]
+    ctr = q.mean(0)
+    d = np.linalg.svd(q - ctr, full_matrices=False)[2][0]
+    rel = pts - ctr
+    return np.linalg.norm(rel - np.outer(rel @ d, d), axis=1)
+
+
+def _connected(pts: NDArray[np.float64], link_m: float) -> bool:
+    """Whether points form one cluster by single linkage at ``link_m`` [m]."""
+    near = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1) < link_m
+    seen = np.zeros(len(pts), bool)
+    seen[0] = True
+    while True:
+        grow = near[seen].any(0) & ~seen
+        if not grow.any():
+            return bool(seen.all())
+        seen |= grow
+
+
+def _two_lines(
+    cfg: ColorConfig, pts: NDArray[np.float64], rms1: float, tries: int = 8
+) -> NDArray[np.bool_] | None:
+    """The best split of fruit centres between two rachis lines, or None.
+
+    Candidate lines pass through pairs of fruit one fruit spacing apart; pairs of
+    candidates are tried cheapest first (squared distance of each fruit to the nearer
+    line), each refined by principal axes; the first split whose parts each hold
+    connected fruit (single linkage at ``fruit_link_m``: a truss is a chain), lie
+    ``rachis_split_m`` apart and fit twice as well as one line is taken.
+    """
+    c = cfg
+    ia, ib = np.triu_indices(len(pts), 1)
+    d = pts[ib] - pts[ia]
+    n = np.linalg.norm(d, axis=1)
+    ok = (n >= 0.02) & (n <= c.fruit_link_m + 0.02)
+    if ok.sum() < 2:
+        return None
+    ia, d = ia[ok], d[ok] / n[ok, None]
+    rel = pts[None, :, :] - pts[ia][:, None, :]  # (lines, fruit, 3)
+    along = np.einsum("pfk,pk->pf", rel, d)
+    res = np.linalg.norm(rel - along[..., None] * d[:, None, :], axis=2) ** 2
+    cost = np.minimum(res[:, None, :], res[None, :, :]).sum(2)  # (lines, lines)
+    cost[np.tril_indices(len(res))] = np.inf
+    flat = np.argsort(cost, axis=None)[:tries]
+    seen: set[bytes] = set()
+    for f in flat:
+        i, j = np.unravel_index(int(f), cost.shape)
+        if not np.isfinite(cost[i, j]):
+            break
+        part = res[i] <= res[j]
+        for _ in range(3):
+            if part.sum() < 2 or (~part).sum() < 2:
+                break
+            ra, rb = _line_res(pts, part), _line_res(pts, ~part)
+            new = ra <= rb
+            if (new == part).all():
+                break
+            part = new
+        key = (part if part[0] else ~part).tobytes()
+        if key in seen:
+            continue
+        seen.add(key)
+        na, nb = int(part.sum()), int((~part).sum())
+        if min(na, nb) < max(2, c.min_fruit_per_rachis):
+            continue
+        ra, rb = _line_res(pts, part), _line_res(pts, ~part)
+        rms2 = float(np.sqrt(np.mean(np.where(part, ra, rb) ** 2)))
+        apart = min(float(ra[~part].mean()), float(rb[part].mean()))
+        if (
+            rms2 <= 0.6 * rms1
+            and apart >= c.rachis_split_m
+            and _connected(pts[part], c.fruit_link_m)
+            and _connected(pts[~part], c.fruit_link_m)
+        ):
+            return part
+    return None
+
+
+def split_by_lines(
+    cfg: ColorConfig,
+    centres: NDArray[np.float64],
+    truss_of_fruit: list[int],
+) -> list[int]:
+    """Split fruit clusters that hold two trusses' rachis lines (neighbour plants).
+
+    A truss's fruit centres lie along its rachis, a straight 3D line, within about a
+    fruit radius of it (they alternate sides); a neighbouring plant's truss touching
+    it joins the cluster by single linkage, but its fruit lie along another line. A
+    cluster whose fruit stray more than ``rachis_fruit_tol_m`` (RMS) from one line is
+    fitted by two (every pair of lines through pairs of fruit, each fruit to the
+    nearer, then refined by principal axes); it is split when two lines fit far
+    better and each part lies at least ``rachis_split_m`` (mean) off the other's
+    line, each part with at least ``min_fruit_per_rachis`` fruit. Parts are split
+    again the same way.
+
+    Args:
+        cfg: Colour perceiver configuration.
+        centres: World fruit centres (n, 3) in [m].
+        truss_of_fruit: Cluster id per fruit.
+
+    Returns:
+        The cluster id per fruit, new ids for split-off parts.
+    """
+    c = cfg
+    out = list(truss_of_fruit)
+    next_id = max(out, default=0) + 1
+    todo = list(set(out))
+    while todo:
+        cid = todo.pop()
+        members = [i for i, t in enumerate(out) if t == cid]
+        if len(members) < 2 * c.min_fruit_per_rachis:
+            continue
+        pts = centres[members]
+        one = _line_res(pts, np.ones(len(pts), bool))
+        rms1 = float(np.sqrt(np.mean(one**2)))
+        if rms1 < c.rachis_fruit_tol_m:
+            continue
+        part = _two_lines(c, pts, rms1)
+        if part is None:
+            continue
+        for k in np.flatnonzero(~part):
+            out[members[int(k)]] = next_id
+        todo += [cid, next_id]
+        next_id += 1
+    return out
 
 
 def split_by_rachis(
