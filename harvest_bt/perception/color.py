@@ -617,7 +617,66 @@ class ColorPerceiver:
             key = (n_in * (2 if b.box[1] < gb[1] else 1), -d)
             if best_key is None or key > best_key:
                 best, best_key = b, key
-        return None if best is None else labels == best.label
+        if best is None:
+            return None
+        return self._chain_up(obs, roi, labels, blobs, best.label, g)
+
+    def _chain_up(
+        self,
+        obs: Observation,
+        roi: _Roi,
+        labels: NDArray[np.int32],
+        blobs: list[Any],
+        first: int,
+        g: Group,
+    ) -> NDArray[np.bool_]:
+        """The strand continued upwards across the gaps a leaf in front leaves in it.
+
+        A leaf over the peduncle cuts the strand into pieces; pieces above the strand's
+        top, within ``strand_gap_m`` of it in the image and ``strand_gap_depth_m`` of
+        its top's depth, are the same peduncle/rachis (joined one at a time, from the
+        truss up towards the stem).
+        """
+        c = self.config
+        s = px_per_m(obs, g.depth)
+        strand = labels == first
+        used = {first}
+        for _ in range(6):
+            vv, uu = np.nonzero(strand)
+            top_v = float(np.percentile(vv, 10))
+            q = np.stack([uu, vv], 1)[:: max(1, vv.size // 300)].astype(float)
+            axis = np.linalg.svd(q - q.mean(0), full_matrices=False)[2][0]
+            top = vv <= top_v + 2
+            z_top = float(np.median(roi.depth[vv[top], uu[top]]))
+            free = np.ascontiguousarray((~strand).astype(np.uint8))
+            dt = cv2.distanceTransform(free, cv2.DIST_L2, 3)
+            pick, pick_gap = None, c.strand_gap_m * s
+            for b in blobs:
+                if b.label in used or b.centroid[1] >= top_v:
+                    continue
+                sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
+                own = labels[sub] == b.label
+                gap = float(dt[sub][own].min())
+                if gap >= pick_gap:
+                    continue
+                bv, bu = np.nonzero(own)
+                if bv.size < 4:
+                    continue
+                _, sv, bvt = np.linalg.svd(
+                    np.stack([bu, bv], 1) - np.array([bu.mean(), bv.mean()]), full_matrices=False
+                )
+                if sv[1] > 0.5 * sv[0]:
+                    continue  # compact: a calyx on a fruit, not a piece of strand
+                if abs(float(bvt[0] @ axis)) < np.cos(c.strand_gap_angle):
+                    continue  # across the strand: a calyx's rim, not its continuation
+                bz = float(np.median(roi.depth[sub][own]))
+                if abs(bz - z_top) < c.strand_gap_depth_m:
+                    pick, pick_gap = b, gap
+            if pick is None:
+                break
+            used.add(pick.label)
+            strand |= labels == pick.label
+        return strand
 
     def _stems(self, f: _Frame) -> list[Stem]:
         """Stems seen in depth in the whole frame (subsampled by two), cached per frame."""

@@ -67,6 +67,12 @@ class ColorConfig:
             is not its own in [m].
         strand_extension_m: The rachis line is continued this far above its top to
             place the cut-point region when the stem is not seen in [m].
+        strand_gap_m: Strand pieces above a truss's strand and this close to it (in
+            the image, scaled by depth) continue it across a leaf in front in [m].
+        strand_gap_depth_m: ... when their depth is within this of the strand top's
+            in [m].
+        strand_gap_angle: ... and when their image direction is within this of the
+            strand's in [rad] (a calyx's rim lies across it).
         rachis_min_m: A strand this long (image box diagonal) counts as a rachis [m].
         rachis_line_tol_m: Strand pieces this close to each other's line are one
             rachis in [m].
@@ -127,6 +133,9 @@ class ColorConfig:
     stem_min_share: float = 0.25
     stem_strand_tol_m: float = 0.06
     strand_extension_m: float = 0.02
+    strand_gap_m: float = 0.03
+    strand_gap_depth_m: float = 0.04
+    strand_gap_angle: float = 0.8
     rachis_min_m: float = 0.07
     rachis_line_tol_m: float = 0.015
     rachis_join_m: float = 0.03
