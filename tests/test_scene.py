@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import colorsys
+import importlib.util
+import json
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -19,6 +22,14 @@ from harvest_bt.scene import (
 )
 
 SEEDS = range(30)
+GOLDEN = Path(__file__).parent / "golden" / "scene_fingerprints.py"
+
+
+def _golden_module():  # noqa: ANN202
+    spec = importlib.util.spec_from_file_location("scene_fingerprints", GOLDEN)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def test_same_seed_same_scene_byte_for_byte() -> None:
@@ -148,3 +159,55 @@ def test_leaves_are_green_and_stems_darker_under_the_lighting() -> None:
     assert np.percentile(hsv[:, 1], 10) > 40 and np.percentile(hsv[:, 2], 10) > 40
     stem = seg == model.geom("plant0/stem").id
     assert np.median(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)[stem][:, 2]) < np.median(hsv[:, 2])
+
+
+def test_eval_and_demo_scenes_are_unchanged() -> None:
+    """The scenes the behaviour tree is tuned on stay byte for byte what they were.
+
+    Golden: tests/golden/scene_fingerprints.json (20 seeds x easy/moderate/hard x 1 and
+    3 plants, the mixed row, the default row); checked is what the generator decides
+    (manifest + plant bodies and welds). ``python tests/golden/scene_fingerprints.py``
+    also compares the whole MJCF, which the robot's files change too.
+    """
+    golden_module = _golden_module()
+    golden = json.loads(golden_module.GOLDEN.read_text())
+    prints = golden_module.compute()
+    assert set(prints) == set(golden)
+    changed = [k for k, v in prints.items() if v["plants"] != golden[k]["plants"]]
+    assert not changed, f"{len(changed)} eval/demo scenes changed: {changed[:10]}"
+
+
+@pytest.mark.parametrize(
+    ("seed", "difficulty"),
+    [
+        (4, "easy"),  # plant0/truss1 behind plant0/truss0's fruit at every height
+        (5, "hard"),
+        (0, ["easy", "moderate", "hard"] * 2),  # a hard truss's leaf over the easy one
+        (2, None),
+    ],
+)
+def test_two_trusses_per_plant_generate_through_the_fallback(
+    seed: int, difficulty: str | list[str] | None
+) -> None:
+    """3 plants x 2 trusses where the primary procedure fails (quick: 8 attempts each).
+
+    With the default 60 attempts, seeds 0-29 of every class: benchmarks/bench_scene.py
+    --sweep.
+    """
+    kwargs = {"n_plants": 3, "trusses_per_plant": 2, "max_attempts": 8}
+    scene = generate(seed, difficulty, **kwargs)
+    manifest = scene.manifest
+    assert manifest.attempts > 8  # the primary procedure alone fails here
+    assert len(manifest.trusses) == 6
+    for truss in manifest.trusses:
+        assert in_class(truss.difficulty, truss.cut_occlusion, truss.fruit_occlusion), truss
+        zs = [c[2] for c in truss.fruit_centres]
+        assert 0.85 <= min(zs) and max(zs) <= 1.45
+    if seed == 4:
+        again = generate(seed, difficulty, **kwargs)
+        assert again.xml == scene.xml and again.manifest == manifest
+
+
+def test_no_layout_error_names_both_phases() -> None:
+    with pytest.raises(SceneError, match="in 1 attempts, nor in 1 more with whole plants"):
+        generate(4, "hard", n_plants=3, trusses_per_plant=2, max_attempts=1)

@@ -3,7 +3,9 @@
 :func:`generate` lays out a row of plants in front of the robot, samples their trusses
 and leaves, compiles the scene and measures, from segmentation renders of the head
 camera, how much of each truss's cut-point region and fruit the leaves hide. Leaves
-are resampled (seeded) until every truss falls in its requested class:
+are resampled (seeded) until every truss falls in its requested class (a truss hidden
+by something rigid is regrown; where that fails in the attempts given, a fallback
+regrows whole plants):
 
 - ``easy``: cut-point region occluded <= 2 %;
 - ``moderate``: 10 % .. 70 %;
@@ -129,6 +131,95 @@ def _classes(
             f"difficulty list {classes} must hold {n} entries from {list(DIFFICULTIES)}"
         )
     return classes
+
+
+def _truss_height(rng: np.random.Generator, index: int, trusses_per_plant: int) -> float:
+    """Peduncle height [m] of truss ``index``: a random height within its slot."""
+    if trusses_per_plant == 1:
+        return float(rng.uniform(1.18, 1.38))
+    slot = 0.3 / trusses_per_plant
+    return 1.40 - slot * (index + float(rng.uniform(0.1, 0.9)))
+
+
+def _side(trusses_per_plant: int, plant_index: int, index: int) -> int:
+    """Side a truss hangs to (see :func:`plant.sample_truss`): alternating per plant."""
+    if trusses_per_plant == 1:
+        return 0
+    return 1 if (plant_index + index) % 2 == 0 else -1
+
+
+class _Fallback:
+    """Resampling where the primary procedure found no layout in its attempts.
+
+    The primary procedure regrows a truss hidden by something rigid on its own and
+    resamples only leaves otherwise; with two trusses per plant that can loop forever
+    (the upper truss's fruit hang in front of the lower one's cut point whatever height
+    the lower one takes; a hard truss's leaf covers the easy one below it). Here the
+    whole plant is regrown instead (new heights in the slots and, with a coin flip, the
+    two sides swapped) where a truss is hidden by something rigid, together with the
+    plants of the trusses that hide it, or where a truss failed its class
+    :data:`FOREIGN_PATIENCE` times under another truss's leaf. Its random streams are
+    its own (tags 2 and 3), so it is as seeded as the rest.
+    """
+
+    FOREIGN_PATIENCE = 3
+
+    def __init__(self, seed: int, stems: list[tuple[float, float]], trusses_per_plant: int) -> None:
+        self.seed = seed
+        self.stems = stems
+        self.per_plant = trusses_per_plant
+        self.plant_regrows = [0] * len(stems)
+        self.foreign: dict[int, int] = {}
+
+    def _plant_of(self, body: str) -> int | None:
+        head = body.split("/", 1)[0]
+        if head.startswith("plant") and head[5:].isdigit():
+            i = int(head[5:])
+            return i if i < len(self.stems) else None
+        return None
+
+    def resample(
+        self,
+        plans: list[_TrussPlan],
+        leaves: list[list[plant.LeafGeometry]],
+        tries: list[int],
+        measures: list[OcclusionMeasure],
+        owner: dict[str, int],
+        redo: set[int],
+        regrow: set[int],
+    ) -> None:
+        """Regrow plants and resample leaves in place (``plans``, ``leaves``, ``tries``)."""
+        plants: set[int] = set()
+        for k in regrow:
+            plants.add(plans[k].plant)
+            plants.update(
+                i for b in measures[k].blocking_bodies if (i := self._plant_of(b)) is not None
+            )
+        for k, (t, m) in enumerate(zip(plans, measures, strict=True)):
+            if k in regrow or in_class(t.difficulty, m.cut_ratio, m.fruit_ratio):
+                self.foreign.pop(k, None)
+                continue
+            if any(owner[name] != k for name in m.occluding_leaves):
+                self.foreign[k] = self.foreign.get(k, 0) + 1
+                if self.foreign[k] >= self.FOREIGN_PATIENCE:
+                    plants.add(t.plant)
+                    self.foreign[k] = 0
+        for i in sorted(plants):
+            self.plant_regrows[i] += 1
+            sub = np.random.default_rng([self.seed, i, self.plant_regrows[i], 2])
+            flip = -1 if sub.uniform() < 0.5 else 1
+            for k, t in enumerate(plans):
+                if t.plant != i:
+                    continue
+                z = _truss_height(sub, t.index, self.per_plant)
+                side = flip * _side(self.per_plant, t.plant, t.index)
+                g = plant.sample_truss(sub, self.stems[i], z, t.geometry.ripeness, side=side)
+                plans[k] = _TrussPlan(t.plant, t.index, t.difficulty, g, t.view_rail)
+                redo.add(k)
+        for k in sorted(redo):
+            tries[k] += 1
+            rng = np.random.default_rng([self.seed, k, tries[k], 3])
+            leaves[k] = _sample_leaves(rng, plans[k])
 
 
 def _stem_point(g: plant.TrussGeometry, z: float) -> NDArray[np.float64]:
@@ -266,7 +357,9 @@ def generate(
         trusses_per_plant: Trusses per plant (1 .. 3), at different heights.
         plant_spacing: Distance between plants along the row in [m] (0.2 .. 0.6).
         ripe_fraction: Probability that a truss is ripe (red), else turning/unripe.
-        max_attempts: Leaf layouts tried before giving up.
+        max_attempts: Leaf layouts tried by the primary procedure; where none met the
+            classes, as many again by the fallback, which regrows whole plants (see
+            :class:`_Fallback`), before giving up.
 
     Returns:
         The compiled :class:`Scene`.
@@ -290,63 +383,68 @@ def generate(
         for i in range(n_plants)
     ]
     plans: list[_TrussPlan] = []
-    slot = 0.3 / trusses_per_plant
     for i, (sx, sy) in enumerate(stems):
         view_rail = 0.0 if abs(sy) <= VIEW_HALF_WIDTH else float(sy)
         for j in range(trusses_per_plant):
-            z = 1.40 - slot * (j + rng.uniform(0.1, 0.9)) if trusses_per_plant > 1 else 0.0
-            if trusses_per_plant == 1:
-                z = float(rng.uniform(1.18, 1.38))
+            z = _truss_height(rng, j, trusses_per_plant)
             ripeness: plant.Ripeness = "ripe"
             if rng.uniform() >= ripe_fraction:
                 ripeness = "turning" if rng.uniform() < 0.5 else "unripe"
-            side = 0 if trusses_per_plant == 1 else (1 if (i + j) % 2 == 0 else -1)
-            g = plant.sample_truss(rng, (sx, sy), z, ripeness, side=side)
+            g = plant.sample_truss(rng, (sx, sy), z, ripeness, side=_side(trusses_per_plant, i, j))
             plans.append(_TrussPlan(i, j, classes[len(plans)], g, view_rail))
     tries = [0] * len(plans)
     leaves = [_sample_leaves(np.random.default_rng([seed, k, 0]), t) for k, t in enumerate(plans)]
+    fallback = _Fallback(seed, stems, trusses_per_plant)
     attempts = 0
-    for attempt in range(1, max_attempts + 1):
-        attempts = attempt
-        spec, model, leaf_names = _build(plans, leaves, stems)
-        owner = {}
-        n = 0
-        for k, t_leaves in enumerate(leaves):
-            for _ in t_leaves:
-                owner[leaf_names[n]] = k
-                n += 1
-        measures = _measure_all(model, plans)
-        redo: set[int] = set()
-        regrow: set[int] = set()
-        for k, (t, m) in enumerate(zip(plans, measures, strict=True)):
-            if m.blocked_ratio > MAX_BLOCKED:
-                regrow.add(k)
-            elif not in_class(t.difficulty, m.cut_ratio, m.fruit_ratio):
+    # Phase 0 is the primary procedure; phase 1, the fallback, runs only where it found
+    # no layout in max_attempts (so every scene the primary procedure makes stays the
+    # same, byte for byte).
+    for phase in (0, 1):
+        for _ in range(max_attempts):
+            attempts += 1
+            spec, model, leaf_names = _build(plans, leaves, stems)
+            owner = {}
+            n = 0
+            for k, t_leaves in enumerate(leaves):
+                for _ in t_leaves:
+                    owner[leaf_names[n]] = k
+                    n += 1
+            measures = _measure_all(model, plans)
+            redo: set[int] = set()
+            regrow: set[int] = set()
+            for k, (t, m) in enumerate(zip(plans, measures, strict=True)):
+                if m.blocked_ratio > MAX_BLOCKED:
+                    regrow.add(k)
+                elif not in_class(t.difficulty, m.cut_ratio, m.fruit_ratio):
+                    redo.add(k)
+                    redo.update(owner[name] for name in m.occluding_leaves if owner[name] != k)
+            if not redo and not regrow:
+                break
+            if phase == 1:
+                fallback.resample(plans, leaves, tries, measures, owner, redo, regrow)
+                continue
+            for k in sorted(regrow):
+                tries[k] += 1
+                t = plans[k]
+                g = t.geometry
+                sub = np.random.default_rng([seed, k, tries[k], 1])
+                side = _side(trusses_per_plant, t.plant, t.index)
+                # Something rigid (another truss, a stem) hides this one where it hangs:
+                # regrow it at a new height within its slot on the stem, not the same one.
+                z = _truss_height(sub, t.index, trusses_per_plant)
+                new_g = plant.sample_truss(sub, stems[t.plant], z, g.ripeness, side=side)
+                plans[k] = _TrussPlan(t.plant, t.index, t.difficulty, new_g, t.view_rail)
                 redo.add(k)
-                redo.update(owner[name] for name in m.occluding_leaves if owner[name] != k)
-        if not redo and not regrow:
-            break
-        for k in sorted(regrow):
-            tries[k] += 1
-            t = plans[k]
-            g = t.geometry
-            sub = np.random.default_rng([seed, k, tries[k], 1])
-            side = 0 if trusses_per_plant == 1 else (1 if (t.plant + t.index) % 2 == 0 else -1)
-            # Something rigid (another truss, a stem) hides this one where it hangs:
-            # regrow it at a new height within its slot on the stem, not the same one.
-            if trusses_per_plant > 1:
-                z = 1.40 - slot * (t.index + float(sub.uniform(0.1, 0.9)))
-            else:
-                z = float(sub.uniform(1.18, 1.38))
-            new_g = plant.sample_truss(sub, stems[t.plant], z, g.ripeness, side=side)
-            plans[k] = _TrussPlan(t.plant, t.index, t.difficulty, new_g, t.view_rail)
-            redo.add(k)
-        for k in sorted(redo):
-            tries[k] += 1
-            leaves[k] = _sample_leaves(np.random.default_rng([seed, k, tries[k]]), plans[k])
+            for k in sorted(redo):
+                tries[k] += 1
+                leaves[k] = _sample_leaves(np.random.default_rng([seed, k, tries[k]]), plans[k])
+        else:
+            continue
+        break
     else:
         raise SceneError(
-            f"seed {seed}: no leaf layout met the classes {classes} in {max_attempts} attempts"
+            f"seed {seed}: no leaf layout met the classes {classes} in {max_attempts} "
+            f"attempts, nor in {max_attempts} more with whole plants regrown"
         )
     leaf_truths = []
     flat = [lg for t_leaves in leaves for lg in t_leaves]

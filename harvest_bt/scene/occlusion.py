@@ -44,6 +44,7 @@ class OcclusionMeasure:
         cut_pixel: (u, v) of the cut point in the image in [px].
         blocked_ratio: Fraction of the region hidden, with the leaves removed, by
             something other than the truss itself (another truss, the stem, an arm).
+        blocking_bodies: Names of the bodies doing that hiding, sorted.
     """
 
     cut_ratio: float
@@ -53,6 +54,7 @@ class OcclusionMeasure:
     occluding_leaves: tuple[str, ...]
     cut_pixel: tuple[float, float]
     blocked_ratio: float
+    blocking_bodies: tuple[str, ...] = ()
 
 
 def project(
@@ -105,10 +107,14 @@ def measure(
         covered = region & leaf_px & (depth < z - DEPTH_MARGIN)
         cut_ratio = float(covered.sum()) / n_region if n_region else 1.0
         blocked_ratio = 0.0
+        blockers: tuple[str, ...] = ()
         if own_bodies is not None and n_region:
             other = (seg_bare >= 0) & (body_of[seg_bare] != own_bodies[n])
             blocked = region & other & (depth_bare < z - DEPTH_MARGIN)
             blocked_ratio = float(blocked.sum()) / n_region
+            if blocked_ratio > 0.0:
+                ids = np.unique(body_of[seg_bare[blocked]])
+                blockers = tuple(sorted(model.body(int(b)).name for b in ids))
         fruit_ids = np.asarray(fruits)
         bare = np.isin(seg_bare, fruit_ids)
         seen = np.isin(seg, fruit_ids)
@@ -126,6 +132,7 @@ def measure(
                 occluding_leaves=names,
                 cut_pixel=(float(u), float(v)),
                 blocked_ratio=blocked_ratio,
+                blocking_bodies=blockers,
             )
         )
     return out
