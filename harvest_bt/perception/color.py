@@ -85,6 +85,7 @@ class _Crop:
     leafish: NDArray[np.bool_]
     roi: _Roi | None = None
     cut: _Cut | None = None
+    located: dict[Box, Group] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -241,6 +242,9 @@ class ColorPerceiver:
         centroid (fruit of a neighbour's truss outside the box are not counted).
         """
         crop = self._crop(f, truss)
+        hit = crop.located.get(truss.box)
+        if hit is not None:
+            return hit, crop
         m = 3  # slack for find_trusses' subsampled boxes [px]
         t, ox, oy = truss.box, crop.box[0], crop.box[1]
         h, w = crop.red.shape
@@ -262,7 +266,9 @@ class ColorPerceiver:
                     int(vv.max()) + 1 + b[1] + oy,
                 )
                 cen = (float(uu.mean()) + b[0] + ox, float(vv.mean()) + b[1] + oy)
-                return Group(box, int(vv.size), float(np.median(dz)), cen, 1), crop
+                g = Group(box, int(vv.size), float(np.median(dz)), cen, 1)
+                crop.located[truss.box] = g
+                return g, crop
         raise PerceptionError(
             self.name,
             question,
@@ -641,41 +647,49 @@ class ColorPerceiver:
         s = px_per_m(obs, g.depth)
         strand = labels == first
         used = {first}
+        reach = c.strand_gap_m * s
+        vv, uu = np.nonzero(strand)
+        pix = np.stack([uu, vv], 1).astype(float)
         for _ in range(6):
-            vv, uu = np.nonzero(strand)
-            top_v = float(np.percentile(vv, 10))
-            q = np.stack([uu, vv], 1)[:: max(1, vv.size // 300)].astype(float)
+            top_v = float(np.percentile(pix[:, 1], 10))
+            q = pix[:: max(1, len(pix) // 300)]
             axis = np.linalg.svd(q - q.mean(0), full_matrices=False)[2][0]
-            top = vv <= top_v + 2
-            z_top = float(np.median(roi.depth[vv[top], uu[top]]))
-            free = np.ascontiguousarray((~strand).astype(np.uint8))
-            dt = cv2.distanceTransform(free, cv2.DIST_L2, 3)
-            pick, pick_gap = None, c.strand_gap_m * s
+            top = pix[pix[:, 1] <= top_v + 2].astype(int)
+            z_top = float(np.median(roi.depth[top[:, 1], top[:, 0]]))
+            upper = pix[pix[:, 1] <= top_v + reach]
+            upper = upper[:: max(1, len(upper) // 200)]
+            lo, hi = upper.min(0) - reach, upper.max(0) + reach
+            pick, pick_gap, pick_pix = None, reach, None
             for b in blobs:
                 if b.label in used or b.centroid[1] >= top_v:
                     continue
+                if b.box[2] < lo[0] or b.box[0] > hi[0] or b.box[3] < lo[1] or b.box[1] > hi[1]:
+                    continue
                 sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
                 own = labels[sub] == b.label
-                gap = float(dt[sub][own].min())
-                if gap >= pick_gap:
-                    continue
                 bv, bu = np.nonzero(own)
                 if bv.size < 4:
                     continue
-                _, sv, bvt = np.linalg.svd(
-                    np.stack([bu, bv], 1) - np.array([bu.mean(), bv.mean()]), full_matrices=False
-                )
+                bp = np.stack([bu + b.box[0], bv + b.box[1]], 1).astype(float)
+                few = bp[:: max(1, len(bp) // 100)]
+                gap = float(np.sqrt(((few[:, None, :] - upper[None]) ** 2).sum(-1).min()))
+                if gap >= pick_gap:
+                    continue
+                _, sv, bvt = np.linalg.svd(few - few.mean(0), full_matrices=False)
                 if sv[1] > 0.5 * sv[0]:
                     continue  # compact: a calyx on a fruit, not a piece of strand
                 if abs(float(bvt[0] @ axis)) < np.cos(c.strand_gap_angle):
                     continue  # across the strand: a calyx's rim, not its continuation
                 bz = float(np.median(roi.depth[sub][own]))
                 if abs(bz - z_top) < c.strand_gap_depth_m:
-                    pick, pick_gap = b, gap
+                    pick, pick_gap, pick_pix = b, gap, bp
             if pick is None:
                 break
             used.add(pick.label)
-            strand |= labels == pick.label
+            strand[pick.box[1] : pick.box[3], pick.box[0] : pick.box[2]] |= (
+                labels[pick.box[1] : pick.box[3], pick.box[0] : pick.box[2]] == pick.label
+            )
+            pix = np.concatenate([pix, pick_pix])
         return strand
 
     def _stems(self, f: _Frame) -> list[Stem]:
