@@ -146,11 +146,20 @@ def test_collision_limit_keeps_the_pairs_mink_would_drop():
     # Rigid parts: the bin is watched against both tools.
     bin_pairs = [p for p in names if "bin" in p]
     assert {"left/cutter", "right/hand"} <= {n for p in bin_pairs for n in p}, bin_pairs
-    # Never a pair within one arm or an arm's mount/shoulder against the torso it sits on.
+    # Within one arm only the right hand against its own shoulder, upper arm and
+    # forearm (tool_self); never an arm's mount/shoulder against the torso it sits on.
+    tools = ("hand", "finger", "cutter", "blade", "claw")
+    own = {"shoulder_link", "upper_arm_link", "forearm_link"}
+    self_pairs = set()
     for a, b, _ in ex.ik.pairs:
         ba, bb = model.body(model.geom_bodyid[a]).name, model.body(model.geom_bodyid[b]).name
-        assert ba.split("/")[0] != bb.split("/")[0] or ba.split("/")[0] not in ("left", "right")
+        if ba.split("/")[0] == bb.split("/")[0] and ba.split("/")[0] in ("left", "right"):
+            parts = sorted([ba.split("/")[1], bb.split("/")[1]], key=lambda n: n in own)
+            assert parts[0].startswith(tools) and parts[1] in own, (ba, bb)
+            self_pairs.add((ba, bb))
         assert not ({ba, bb} & {"left/shoulder_link", "right/shoulder_link"} and "torso" in ba + bb)
+    assert len(ex.ik.pair_groups["tool_self"]) == len(self_pairs) > 0
+    assert "right/forearm_link" in {n for p in self_pairs for n in p}
 
 
 def test_fast_ik_matches_mink_solve_ik():

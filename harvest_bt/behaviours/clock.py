@@ -65,36 +65,63 @@ class SimTimeout(py_trees.decorators.Decorator):
     ``terminate``) and the decorator returns FAILURE with ``feedback_message``
     ``"timed out after D s (sim)"``.
 
+    With ``pause_while_retracting``, time during which that arm is still retracting
+    from an earlier branch (``ArmRegistry`` phase ``stopping`` or ``retracting``) does
+    not count: a leaf attempt's window starts when its hand is free to move.
+
     Args:
         name: Node name.
         child: The decorated behaviour or subtree.
         duration: Time limit in [s] of simulated time, > 0.
+        pause_while_retracting: An arm whose retraction pauses the window, or None.
     """
 
-    def __init__(self, name: str, child: py_trees.behaviour.Behaviour, duration: float) -> None:
+    def __init__(
+        self,
+        name: str,
+        child: py_trees.behaviour.Behaviour,
+        duration: float,
+        pause_while_retracting: str | None = None,
+    ) -> None:
         super().__init__(name=name, child=child)
         if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
             raise SetupError(f"{name}: duration must be a finite number > 0 [s], got {duration!r}")
         self.duration = float(duration)
         self.clock: SimClock | None = None
         self.start_time = 0.0
+        self.pause_arm = pause_while_retracting
+        self.arms: Any = None
+        self._elapsed = 0.0
+        self._last = 0.0
 
     def setup(self, **kwargs: Any) -> None:
-        """Take the shared :class:`SimClock` from ``kwargs['clock']``."""
+        """Take the shared :class:`SimClock` from ``kwargs['clock']`` (and ``arms``)."""
         self.clock = clock_from(kwargs, self.name)
+        self.arms = kwargs.get("arms")
 
     def initialise(self) -> None:
         """Start the sim-time window."""
         if self.clock is None:
             raise SetupError(f"{self.name}: setup(clock=...) was not called before ticking")
         self.start_time = self.clock.now()
+        self._last = self.start_time
+        self._elapsed = 0.0
         self.feedback_message = ""
+
+    def _paused(self) -> bool:
+        if self.pause_arm is None or self.arms is None:
+            return False
+        return self.arms.phase(self.pause_arm) in ("stopping", "retracting")
 
     def update(self) -> common.Status:
         """Fail on timeout, else mirror the child's status."""
         if self.clock is None:
             raise SetupError(f"{self.name}: setup(clock=...) was not called before ticking")
-        elapsed = self.clock.now() - self.start_time
+        now = self.clock.now()
+        if not self._paused():
+            self._elapsed += now - self._last
+        self._last = now
+        elapsed = self._elapsed
         if self.decorated.status == common.Status.RUNNING and elapsed > self.duration:
             self.feedback_message = f"timed out after {self.duration:g} s (sim)"
             self.decorated.stop(common.Status.INVALID)

@@ -48,7 +48,8 @@ def leaf_attempt(
 
     Without re-evaluation the attempt trusts the lift: it marks the cut point visible.
     The attempt is bounded by ``timeout`` seconds of simulated time (a stalled grasp
-    is cancelled and counts as a failed attempt).
+    is cancelled and counts as a failed attempt); the hand's retraction from the
+    previous attempt does not count.
 
     Args:
         re_evaluate: Look again after the lift.
@@ -68,7 +69,7 @@ def leaf_attempt(
                 overwrite=True,
             )
         )
-    return SimTimeout("Leaf attempt timeout", seq, duration=timeout)
+    return SimTimeout("Leaf attempt timeout", seq, duration=timeout, pause_while_retracting="right")
 
 
 def pick_and_record(pick: Behaviour) -> Behaviour:

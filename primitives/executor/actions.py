@@ -31,6 +31,9 @@ Action = Generator[None, None, Outcome]
 
 #: A grasp holds a body only if the pinch point is this close to its surface [m].
 GRASP_TOLERANCE_M: float = 0.010
+#: A grasp or cut whose reach ended within its gate's distance goes on to the gate when
+#: the tool is also within this angle of the asked orientation [deg].
+GATE_ORIENTATION_TOLERANCE_DEG: float = 10.0
 #: ... and the fingers closed to within this of the requested width [m].
 GRIP_WIDTH_TOLERANCE_M: float = 0.004
 #: Longest time the tool may take to open or close [s].
@@ -84,14 +87,17 @@ WELD_STRETCH_M: float = 0.02
 def _reach_failed(status: Any, gate_tolerance: float = 0.0) -> Outcome | None:
     """The outcome of a failed reach, or None to go on.
 
-    A grasp or cut whose reach was held back (``collision``, ``ik_stalled``) within
-    its gate's tolerance of the target goes on: the gate then judges, from where the
-    tool really is, whether it holds or cuts.
+    A grasp or cut whose reach ended short of the reach tolerance (held back, stalled,
+    or a joint at its limit) but within its gate's tolerance of the target and within
+    :data:`GATE_ORIENTATION_TOLERANCE_DEG` of its orientation goes on: the gate then
+    judges, from where the tool really is, whether it holds or cuts.
     """
     if status.reason is Reason.OK:
         return None
-    held_back = status.reason in (Reason.COLLISION, Reason.IK_STALLED)
-    if held_back and status.position_error_m <= gate_tolerance:
+    if (
+        status.position_error_m <= gate_tolerance
+        and status.orientation_error_deg <= GATE_ORIENTATION_TOLERANCE_DEG
+    ):
         return None
     return status.reason, (
         f"reach ended {status.position_error_m * 1000:.1f} mm from the target "

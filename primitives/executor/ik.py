@@ -222,7 +222,13 @@ PAIR_MIN_DISTANCES: dict[str, float] = {
     "arm_body": 0.005,
     "arm_rigid": MIN_DISTANCE_M,
     "tool_rigid": 0.005,
+    "tool_self": 0.005,
 }
+#: Links (without arm prefix) of the right arm that its hand is watched against (the
+#: wrist links next to the tool are not: they cannot reach it). The left arm's cutter
+#: is not: its cutting poses fold it within a few mm of its own forearm by design, and
+#: watching it held the easy demo truss's cut back (measured: 17 s -> 23 s cycle).
+_SELF_LINKS: tuple[str, ...] = ("shoulder_link", "upper_arm_link", "forearm_link")
 #: Bodies (without arm prefix) next to the torso: never watched against it.
 _MOUNT_BODIES: tuple[str, ...] = ("mount", "shoulder_link")
 #: Tool root bodies (without arm prefix): they and their children are "tool" geoms.
@@ -261,7 +267,8 @@ def collision_pairs(
     one another in the weld tree (it drops an arm's first link against anything
     welded to the world) and pairs that fail the contype/conaffinity test, this keeps
     every pair between geoms on different welds, except an arm's mount and shoulder
-    link against the torso they are fixed to.
+    link against the torso they are fixed to. ``tool_self`` keeps the right hand off its own
+    arm's shoulder, upper arm and forearm (it could otherwise rub its own forearm).
     """
     rigid = rigid_geoms(model)
     body = robot_body_geoms(model)
@@ -272,6 +279,15 @@ def collision_pairs(
         for a in ARMS
     }
     links = {a: tuple(g for g in arms[a].geoms if g not in tool[a]) for a in ARMS}
+    own_links = {
+        a: tuple(
+            g
+            for g in links[a]
+            if _name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g]))
+            in {f"{a}/{n}" for n in _SELF_LINKS}
+        )
+        for a in ARMS
+    }
     watched_body = {
         a: tuple(
             g
@@ -286,6 +302,7 @@ def collision_pairs(
         "arm_body": itertools.chain(*(itertools.product(watched_body[a], body) for a in ARMS)),
         "arm_rigid": itertools.chain(*(itertools.product(links[a], rigid) for a in ARMS)),
         "tool_rigid": itertools.chain(*(itertools.product(tool[a], rigid) for a in ARMS)),
+        "tool_self": itertools.product(tool["right"], own_links["right"]),
     }
     out: dict[str, list[tuple[int, int]]] = {}
     for kind, pairs in groups.items():
