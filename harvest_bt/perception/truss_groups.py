@@ -365,7 +365,7 @@ def _two_lines(
     candidates are tried cheapest first (squared distance of each fruit to the nearer
     line), each refined by principal axes; the first split whose parts each hold
     connected fruit (single linkage at ``fruit_link_m``: a truss is a chain), lie
-    ``rachis_split_m`` apart and fit twice as well as one line is taken.
+    ``rachis_split_m`` apart and fit with 30 % less RMS than one line is taken.
     """
     c = cfg
     ia, ib = np.triu_indices(len(pts), 1)
@@ -406,7 +406,7 @@ def _two_lines(
         rms2 = float(np.sqrt(np.mean(np.where(part, ra, rb) ** 2)))
         apart = min(float(ra[~part].mean()), float(rb[part].mean()))
         if (
-            rms2 <= 0.6 * rms1
+            rms2 <= 0.7 * rms1
             and apart >= c.rachis_split_m
             and _connected(pts[part], c.fruit_link_m)
             and _connected(pts[~part], c.fruit_link_m)
