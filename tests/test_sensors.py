@@ -75,3 +75,56 @@ def test_bad_noise_parameters_are_named() -> None:
         NoiseModel(dropout=1.5)
     with pytest.raises(NoiseError, match="min_range < max_range"):
         NoiseModel(min_range=2.0, max_range=1.0)
+
+
+def test_colour_noise_and_lighting_jitter_statistics() -> None:
+    noise = NoiseModel()
+    rng = np.random.default_rng(3)
+    grey = np.full((240, 320, 3), 128, dtype=np.uint8)
+    frames = [noise.apply_color(grey, rng).astype(np.float64) for _ in range(40)]
+    # Per-pixel noise about color_sigma levels within a frame (before the gains).
+    within = np.median([np.std(f - f.mean(axis=(0, 1))) for f in frames])
+    assert 2.2 <= within <= 2.8, within
+    # Lighting jitter: the frame means vary by about gain_sigma * 128 levels.
+    means = np.array([f.mean() for f in frames])
+    assert 2.0 <= np.std(means) <= 9.0, np.std(means)
+    # White balance: channels differ from each other within a frame.
+    spread = np.median([np.ptp(f.mean(axis=(0, 1))) for f in frames])
+    assert 0.5 <= spread <= 12.0, spread
+    # Saturation at the ends of the range, no wrap-around.
+    ends = np.zeros((2, 1000, 3), dtype=np.uint8)
+    ends[1] = 255
+    out = noise.apply_color(ends, rng)
+    assert out[0].max() < 40 and out[1].min() > 200
+
+
+def test_depth_dropouts_and_range_limits() -> None:
+    noise = NoiseModel()
+    rng = np.random.default_rng(4)
+    depth = np.full((480, 640), 0.6, dtype=np.float32)
+    depth[:40] = 3.5  # beyond max_range
+    depth[40:60] = 0.05  # nearer than min_range
+    out = noise.apply_depth(depth, rng)
+    assert out.dtype == np.float32
+    assert np.all(out[:60] == 0.0)
+    dropped = float(np.mean(out[60:] == 0.0))
+    assert 0.001 <= dropped <= 0.003, dropped
+    np.testing.assert_array_equal(depth[60], np.float32(0.6))  # the input is untouched
+
+
+def test_noise_does_not_depend_on_what_was_rendered_before() -> None:
+    noise = NoiseModel()
+    depth = np.full((120, 160), 0.7, dtype=np.float32)
+    rgb = np.full((120, 160, 3), 90, dtype=np.uint8)
+    a = (
+        noise.apply_depth(depth, np.random.default_rng(9)),
+        noise.apply_color(rgb, np.random.default_rng(9)),
+    )
+    noise.apply_depth(np.ones((600, 800), dtype=np.float32), np.random.default_rng(1))
+    noise.apply_color(np.ones((600, 800, 3), dtype=np.uint8), np.random.default_rng(1))
+    b = (
+        noise.apply_depth(depth, np.random.default_rng(9)),
+        noise.apply_color(rgb, np.random.default_rng(9)),
+    )
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])

@@ -6,6 +6,11 @@
   fraction of pixels.
 - Colour: per-frame lighting jitter (a global gain and per-channel white-balance gain)
   and per-pixel Gaussian noise, clipped to uint8.
+
+Per-pixel noise is a seeded random window of a bank of normal samples drawn once per
+process and image size (fresh draws cost ~3 ms a frame): within a frame the samples
+are independent N(0, 1), and frames differ by their window. Both images in ~1 ms at
+640x480 (float32 / uint8 with OpenCV, no float64 or int16 image temporaries).
 - Calibration: a fixed extrinsic error, drawn once per noise model, applied to the
   reported camera pose (at most ``max_translation`` and ``max_rotation_deg``).
 
@@ -16,6 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
@@ -26,26 +32,44 @@ class NoiseError(HarvestBTError):
     """A noise parameter is out of its valid range."""
 
 
-_BANK: dict[str, NDArray[np.float32]] = {}
+#: Noise banks drawn once per process (fixed seed 0), keyed by what they hold and the
+#: image size: an image's noise is a window of its bank at a seeded random offset.
+_BANKS: dict[tuple[str, int, float], tuple[NDArray, ...]] = {}
 
 
-def _gaussian_window(
-    rng: np.random.Generator, shape: tuple[int, ...], sigma: float
-) -> NDArray[np.int16]:
-    """Per-pixel N(0, sigma^2) noise rounded to levels: a random window of a fixed bank.
+def _bank(kind: str, n: int, sigma: float = 1.0) -> tuple[NDArray, ...]:
+    """Arrays of ``2 n`` noise samples for images of ``n`` values (cached).
 
-    Drawing ~1 M fresh normals per frame costs ~15 ms; a random offset into a bank
-    (drawn once, seed 0) twice the image size costs nothing and stays seeded by ``rng``.
+    Drawing ~1 M fresh normals per frame costs ~3 ms per channel set; a window of a bank
+    drawn once costs nothing and stays seeded by the frame's generator. The bank has a
+    fixed size per image size, so a frame's noise does not depend on which images the
+    process rendered before.
+
+    Kinds: ``"normal"``: one float32 N(0, 1) array; ``"levels"``: N(0, sigma^2) rounded
+    to integer levels, as two uint8 arrays (the positive part, the negative part's
+    magnitude), so that saturating uint8 add-then-subtract gives ``clip(x + noise)``.
     """
-    n = int(np.prod(shape))
-    key = f"normal/{sigma}"
-    bank = _BANK.get(key)
-    if bank is None or bank.size < 2 * n:
+    key = (kind, n, sigma)
+    bank = _BANKS.get(key)
+    if bank is None:
         normal = np.random.default_rng(0).standard_normal(2 * n, dtype=np.float32)
-        bank = np.round(normal * np.float32(sigma)).astype(np.int16)
-        _BANK[key] = bank
-    start = int(rng.integers(0, bank.size - n))
-    return bank[start : start + n].reshape(shape)
+        if kind == "normal":
+            bank = (normal,)
+        else:
+            levels = np.clip(np.round(normal * np.float32(sigma)), -255, 255).astype(np.int16)
+            bank = (
+                np.maximum(levels, 0).astype(np.uint8),
+                np.maximum(-levels, 0).astype(np.uint8),
+            )
+        _BANKS[key] = bank
+    return bank
+
+
+def _window(rng: np.random.Generator, bank: tuple[NDArray, ...], shape: tuple[int, ...]):
+    """The same seeded random window of every array of a bank, reshaped to ``shape``."""
+    n = int(np.prod(shape))
+    start = int(rng.integers(0, bank[0].size - n))
+    return tuple(b[start : start + n].reshape(shape) for b in bank)
 
 
 @dataclass(frozen=True)
@@ -103,31 +127,46 @@ class NoiseModel:
     def apply_depth(
         self, depth: NDArray[np.float32], rng: np.random.Generator
     ) -> NDArray[np.float32]:
-        """A noisy copy of a depth image in [m] (0 = no return)."""
+        """A noisy copy of a depth image in [m] (0 = no return).
+
+        Per pixel ``z + depth_k z^2 e`` with ``e`` ~ N(0, 1) (a seeded window of the
+        normal bank); pixels outside [min_range, max_range] and a Binomial(n, dropout)
+        number of random pixels read 0. About 0.5 ms at 640x480, float32 throughout.
+        """
         if not self.enabled:
             return depth.copy()
-        noisy = depth + rng.standard_normal(depth.shape, dtype=np.float32) * self.depth_sigma(
-            depth
-        ).astype(np.float32)
-        invalid = (depth < self.min_range) | (depth > self.max_range)
-        invalid |= rng.random(depth.shape, dtype=np.float32) < self.dropout
-        noisy[invalid] = 0.0
-        return noisy.astype(np.float32)
+        depth = np.ascontiguousarray(depth, dtype=np.float32)
+        (normal,) = _window(rng, _bank("normal", depth.size), depth.shape)
+        noisy = np.multiply(depth, depth)
+        noisy *= np.float32(self.depth_k)
+        noisy *= normal
+        noisy += depth
+        valid = cv2.inRange(depth, self.min_range, self.max_range)
+        noisy = cv2.bitwise_and(noisy, noisy, mask=valid)
+        drops = int(rng.binomial(depth.size, self.dropout))
+        if drops:
+            noisy.reshape(-1)[rng.integers(0, depth.size, drops)] = 0.0
+        return noisy
 
     def apply_color(self, rgb: NDArray[np.uint8], rng: np.random.Generator) -> NDArray[np.uint8]:
-        """A noisy copy of a colour image with lighting jitter."""
+        """A noisy copy of a colour image with lighting jitter.
+
+        One lookup table applies the frame's brightness gain and white balance to every
+        channel (``cv2.LUT``); per-pixel N(0, color_sigma^2) noise in integer levels (a
+        seeded window of the level bank) is added with uint8 saturation. About 0.6 ms
+        at 640x480.
+        """
         if not self.enabled:
             return rgb.copy()
         gain = 1.0 + self.gain_sigma * rng.standard_normal()
         wb = 1.0 + self.white_balance_sigma * rng.standard_normal(3)
         levels = np.arange(256, dtype=np.float32)[:, None] * np.float32(gain) * wb[None, :]
-        lut = np.clip(levels + 0.5, 0, 255).astype(np.int16)  # (256, 3)
-        out = np.empty(rgb.shape, dtype=np.int16)
-        for c in range(3):
-            out[..., c] = lut[rgb[..., c], c]
-        out += _gaussian_window(rng, rgb.shape, float(self.color_sigma))
-        np.clip(out, 0, 255, out=out)
-        return out.astype(np.uint8)
+        lut = np.clip(levels + 0.5, 0, 255).astype(np.uint8).reshape(1, 256, 3)
+        out = cv2.LUT(np.ascontiguousarray(rgb), lut)
+        plus, minus = _window(rng, _bank("levels", rgb.size, float(self.color_sigma)), rgb.shape)
+        cv2.add(out, plus, dst=out)
+        cv2.subtract(out, minus, dst=out)
+        return out
 
     def calibration_error(self, rng: np.random.Generator) -> NDArray[np.float64]:
         """A 4x4 rigid error to right-multiply onto the true cam_to_world pose."""
