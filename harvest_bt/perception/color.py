@@ -412,7 +412,7 @@ class ColorPerceiver:
         roi = self._roi(crop)
         s = px_per_m(obs, g.depth)
         stem_u = self._stem_u(roi, g, s)
-        cut = self._estimate_cut(obs, g, crop)
+        cut = self._estimate_cut(obs, g, crop, np.asarray(truss.position, float))
         ref_depth = g.depth
         if cut.source == "peduncle_kink":
             # The peduncle's bend was seen: the region is centred on the estimate, and
@@ -595,8 +595,19 @@ class ColorPerceiver:
 
     # -- Q3 -------------------------------------------------------------------------
 
-    def _strand(self, obs: Observation, roi: _Roi, g: Group) -> NDArray[np.bool_] | None:
-        """The truss's peduncle/rachis strand (a component of peduncle-coloured pixels)."""
+    def _strand(
+        self,
+        obs: Observation,
+        roi: _Roi,
+        g: Group,
+        centre: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.bool_] | None:
+        """The truss's peduncle/rachis strand (a component of peduncle-coloured pixels).
+
+        With ``centre`` (the truss's world position from find_trusses), strands that
+        pass no nearer than ``strand_reach_m`` to it in 3D are a neighbour's (crossing
+        the truss's box in the image at another depth), unless no strand is near.
+        """
         c = self.config
         # Near the fruit's depth (the peduncle sits above the fruit, so a little nearer
         # to a camera looking down), and not inside a leaf (leaf midribs share the
@@ -620,7 +631,23 @@ class ColorPerceiver:
         for b in blobs:
             n_in = int(counts[b.label]) if b.label < len(counts) else 0
             d = max(0, gb[1] - b.box[3]) + max(0, b.box[0] - gb[2], gb[0] - b.box[2])
-            key = (n_in * (2 if b.box[1] < gb[1] else 1), -d)
+            near3d = 1
+            if centre is not None:
+                sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
+                bv, bu = np.nonzero(labels[sub] == b.label)
+                step = max(1, bv.size // 100)
+                bv, bu = bv[::step] + b.box[1], bu[::step] + b.box[0]
+                z = roi.depth[bv, bu].astype(float) + c.peduncle_radius_m
+                pts = world_points(
+                    obs, (bu + roi.box[0]).astype(float), (bv + roi.box[1]).astype(float), z
+                )
+                q = np.stack([bu, bv], 1).astype(float)
+                sv = np.linalg.svd(q - q.mean(0), compute_uv=False)
+                near3d = int(
+                    float(np.linalg.norm(pts - centre, axis=1).min()) < c.strand_reach_m
+                    and sv[1] < 0.5 * sv[0]  # elongated: a strand, not a calyx
+                )
+            key = (near3d, n_in * (2 if b.box[1] < gb[1] else 1), -d)
             if best_key is None or key > best_key:
                 best, best_key = b, key
         if best is None:
@@ -733,13 +760,15 @@ class ColorPerceiver:
         xy = obs.pixel_to_world(st[1], st[2], st[3] + self.config.stem_radius_m)[:2]
         return xy, "image"
 
-    def _estimate_cut(self, obs: Observation, g: Group, crop: _Crop) -> _Cut:
+    def _estimate_cut(
+        self, obs: Observation, g: Group, crop: _Crop, centre: NDArray[np.float64] | None = None
+    ) -> _Cut:
         """The cut point of a located truss (cached on the crop; see :meth:`cut_point`)."""
         if crop.cut is not None:
             return crop.cut
         c = self.config
         roi = self._roi(crop)
-        strand = self._strand(obs, roi, g)
+        strand = self._strand(obs, roi, g, centre)
         ev: dict[str, Any] = {
             "perceiver": self.name,
             "truss_box": g.box,
@@ -816,7 +845,7 @@ class ColorPerceiver:
         t0 = time.perf_counter()
         f = self._frame(obs)
         g, crop = self._locate(f, truss, "cut_point")
-        cut = self._estimate_cut(obs, g, crop)
+        cut = self._estimate_cut(obs, g, crop, np.asarray(truss.position, float))
         return CutPointAnswer(
             pixel=cut.pixel,
             point=tuple(float(x) for x in cut.point),

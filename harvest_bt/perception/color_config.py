@@ -67,6 +67,9 @@ class ColorConfig:
             is not its own in [m].
         strand_extension_m: The rachis line is continued this far above its top to
             place the cut-point region when the stem is not seen in [m].
+        strand_reach_m: A truss's own strand passes this near its world position
+            (fruit centroid) in [m]; a neighbour's crossing its box in the image
+            passes farther.
         strand_gap_m: Strand pieces above a truss's strand and this close to it (in
             the image, scaled by depth) continue it across a leaf in front in [m].
         strand_gap_depth_m: ... when their depth is within this of the strand top's
@@ -134,6 +137,7 @@ class ColorConfig:
     stem_strand_tol_m: float = 0.06
     strand_extension_m: float = 0.02
     strand_gap_m: float = 0.03
+    strand_reach_m: float = 0.06
     strand_gap_depth_m: float = 0.04
     strand_gap_angle: float = 0.8
     rachis_min_m: float = 0.07
