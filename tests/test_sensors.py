@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from harvest_bt.scene import HeadCamera, NoiseError, NoiseModel, generate, render_observation
+from harvest_bt.scene import (
+    HeadCamera,
+    NoiseError,
+    NoiseModel,
+    RenderError,
+    generate,
+    render_observation,
+)
 
 
 @pytest.fixture(scope="module")
@@ -128,3 +135,19 @@ def test_noise_does_not_depend_on_what_was_rendered_before() -> None:
     )
     np.testing.assert_array_equal(a[0], b[0])
     np.testing.assert_array_equal(a[1], b[1])
+
+
+def test_head_camera_renders_without_anti_aliasing_by_default(scene) -> None:  # noqa: ANN001
+    data = scene.make_data()
+    model = scene.model
+    samples = model.vis.quality.offsamples
+    plain = HeadCamera(model, noise=False)
+    smooth = HeadCamera(model, noise=False, samples=None)
+    assert plain.renderer.samples == 0 and smooth.renderer.samples == samples == 4
+    assert model.vis.quality.offsamples == samples  # the caller's model is left as it was
+    a, b = plain.observe(data), smooth.observe(data)
+    diff = np.abs(a.rgb.astype(np.int16) - b.rgb).max(axis=2)
+    # The same picture: they differ only along edges (sub-pixel averaging).
+    assert 0 < np.mean(diff > 10) < 0.03 and np.mean(diff) < 1.5
+    with pytest.raises(RenderError, match="samples must be in 0 .. 16"):
+        HeadCamera(model, samples=32)

@@ -70,11 +70,20 @@ def _asset_signature(model: mujoco.MjModel) -> str:
     return h.hexdigest()
 
 
-def _mjr_context(model: mujoco.MjModel) -> mujoco.MjrContext:
-    key = _asset_signature(model)
+def _mjr_context(model: mujoco.MjModel, samples: int) -> mujoco.MjrContext:
+    """The shared render context of a model's assets with ``samples`` multisamples."""
+    key = f"{_asset_signature(model)}/{samples}"
     con = _CONTEXTS.get(key)
     if con is None:
-        con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_50)
+        # The context takes its offscreen multisampling from the model when it is made:
+        # set it for the making only, the caller's model is left as it was.
+        quality = model.vis.quality
+        own = quality.offsamples
+        quality.offsamples = samples
+        try:
+            con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_50)
+        finally:
+            quality.offsamples = own
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, con)
         _CONTEXTS[key] = con
     return con
@@ -88,12 +97,23 @@ class CameraRenderer:
         camera: Camera name.
         width: Image width in [px].
         height: Image height in [px].
+        samples: Multisamples of the offscreen buffer (anti-aliasing), 0 .. 16; None:
+            the model's ``visual/quality offsamples`` (4 unless set). 0 renders a
+            640x480 frame about twice as fast on a CPU (Mesa) renderer.
 
     Raises:
-        RenderError: unknown camera or an image larger than the offscreen buffer.
+        RenderError: unknown camera, an image larger than the offscreen buffer, or
+            samples out of range.
     """
 
-    def __init__(self, model: mujoco.MjModel, camera: str, width: int, height: int) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        camera: str,
+        width: int,
+        height: int,
+        samples: int | None = None,
+    ) -> None:
         cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         if cam_id < 0:
             names = [model.camera(i).name for i in range(model.ncam)]
@@ -104,12 +124,17 @@ class CameraRenderer:
                 f"image {width}x{height} exceeds the offscreen buffer {off[0]}x{off[1]} "
                 "(visual/global offwidth, offheight)"
             )
+        if samples is None:
+            samples = int(model.vis.quality.offsamples)
+        if not 0 <= samples <= 16:
+            raise RenderError(f"samples must be in 0 .. 16 (or None: the model's), got {samples}")
         _gl_context(width, height)
         self.model = model
+        self.samples = samples
         self.width = width
         self.height = height
         self.camera_id = cam_id
-        self._con = _mjr_context(model)
+        self._con = _mjr_context(model, samples)
         self._scene = mujoco.MjvScene(model, maxgeom=max(1000, 2 * model.ngeom))
         self._cam = mujoco.MjvCamera()
         self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED

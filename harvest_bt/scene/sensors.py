@@ -1,7 +1,9 @@
 """The head RGB-D camera: one call renders colour, depth, intrinsics and pose.
 
-:class:`HeadCamera` renders ``head/rgbd`` at 640x480 in one pass (shadows off), applies
-the seeded :class:`~harvest_bt.scene.noise.NoiseModel` and returns an
+:class:`HeadCamera` renders ``head/rgbd`` at 640x480 in one pass (shadows off, and no
+anti-aliasing by default: a camera sensor does not average sub-pixel samples, and it
+halves the render time on a CPU renderer), applies the seeded
+:class:`~harvest_bt.scene.noise.NoiseModel` and returns an
 :class:`~harvest_bt.perception.observation.Observation`: images plus calibration only,
 never simulator state.
 """
@@ -30,6 +32,8 @@ class HeadCamera:
         camera: Camera name.
         width: Image width in [px].
         height: Image height in [px].
+        samples: Multisamples (anti-aliasing) of the render, 0 .. 16; 0 by default
+            (see :class:`~harvest_bt.scene.render.CameraRenderer`), None: the model's.
     """
 
     def __init__(
@@ -40,12 +44,13 @@ class HeadCamera:
         camera: str = HEAD_CAMERA,
         width: int = WIDTH,
         height: int = HEIGHT,
+        samples: int | None = 0,
     ) -> None:
         if isinstance(noise, bool):
             noise = NoiseModel() if noise else NoiseModel.off()
         self.noise = noise
         self.rng = rng if rng is not None else np.random.default_rng(0)
-        self.renderer = CameraRenderer(model, camera, width, height)
+        self.renderer = CameraRenderer(model, camera, width, height, samples)
         fx, fy, cx, cy = self.renderer.intrinsics()
         self.intrinsics = Intrinsics(fx=fx, fy=fy, cx=cx, cy=cy, width=width, height=height)
         #: Fixed extrinsic calibration error of this camera (identity without noise).
