@@ -51,19 +51,25 @@ def figures(frames: int, profile: bool) -> None:
         rows.append((f"generate+compile 1 plant ({diff})", _median_ms(one, 15), 300.0))
     scene = generate(3, "hard")
     data = scene.make_data()
-    clean = HeadCamera(scene.model, noise=False)
-    noisy = HeadCamera(scene.model, noise=True)
-    clean.observe(data)
-    noisy.observe(data)
-    # Interleaved, so that both see the same machine load.
-    t_clean, t_noisy = [], []
+    cameras = {
+        "head camera RGB+depth 640x480, no noise": HeadCamera(scene.model, noise=False),
+        "head camera RGB+depth 640x480, noise": HeadCamera(scene.model, noise=True),
+        "  the same with 4x anti-aliasing (samples=None)": HeadCamera(
+            scene.model, noise=True, samples=None
+        ),
+    }
+    times: dict[str, list[float]] = {name: [] for name in cameras}
+    for cam in cameras.values():
+        cam.observe(data)
+    # Interleaved, so that all see the same machine load.
     for _ in range(frames):
-        for cam, out in ((clean, t_clean), (noisy, t_noisy)):
+        for name, cam in cameras.items():
             t = time.perf_counter()
             cam.observe(data)
-            out.append((time.perf_counter() - t) * 1000)
-    rows.append(("head camera RGB+depth 640x480, no noise", statistics.median(t_clean), 20.0))
-    rows.append(("head camera RGB+depth 640x480, noise", statistics.median(t_noisy), 20.0))
+            times[name].append((time.perf_counter() - t) * 1000)
+    for name, ts in times.items():
+        rows.append((name, statistics.median(ts), 20.0))
+    noisy = cameras["head camera RGB+depth 640x480, noise"]
     if profile:
         r = noisy.renderer
         option = mujoco.MjvOption()
