@@ -6,13 +6,14 @@
   fraction of pixels.
 - Colour: per-frame lighting jitter (a global gain and per-channel white-balance gain)
   and per-pixel Gaussian noise, clipped to uint8.
-
-Per-pixel noise is a seeded random window of a bank of normal samples drawn once per
-process and image size (fresh draws cost ~3 ms a frame): within a frame the samples
-are independent N(0, 1), and frames differ by their window. Both images in ~1 ms at
-640x480 (float32 / uint8 with OpenCV, no float64 or int16 image temporaries).
 - Calibration: a fixed extrinsic error, drawn once per noise model, applied to the
   reported camera pose (at most ``max_translation`` and ``max_rotation_deg``).
+
+Per-pixel noise is a seeded random window of a bank of normal samples drawn once per
+process and image size (fresh draws cost ~3 ms a frame; the banks of 640x480 hold
+~6 MB): within a frame the samples are independent N(0, 1), and frames differ by
+their window. Both images take ~0.5 ms at 640x480 (float32 / uint8 with OpenCV, no
+float64 or int16 image temporaries).
 
 ``NoiseModel.off()`` gives a model that changes nothing (for tests).
 """
@@ -32,7 +33,7 @@ class NoiseError(HarvestBTError):
     """A noise parameter is out of its valid range."""
 
 
-#: Noise banks drawn once per process (fixed seed 0), keyed by what they hold and the
+#: Noise banks drawn once per process (fixed seeds), keyed by what they hold and the
 #: image size: an image's noise is a window of its bank at a seeded random offset.
 _BANKS: dict[tuple[str, int, float], tuple[NDArray, ...]] = {}
 
@@ -52,7 +53,9 @@ def _bank(kind: str, n: int, sigma: float = 1.0) -> tuple[NDArray, ...]:
     key = (kind, n, sigma)
     bank = _BANKS.get(key)
     if bank is None:
-        normal = np.random.default_rng(0).standard_normal(2 * n, dtype=np.float32)
+        # Seeds of their own per kind: depth and colour noise are not the same samples.
+        bank_seed = 0 if kind == "normal" else 1
+        normal = np.random.default_rng(bank_seed).standard_normal(2 * n, dtype=np.float32)
         if kind == "normal":
             bank = (normal,)
         else:
@@ -65,7 +68,9 @@ def _bank(kind: str, n: int, sigma: float = 1.0) -> tuple[NDArray, ...]:
     return bank
 
 
-def _window(rng: np.random.Generator, bank: tuple[NDArray, ...], shape: tuple[int, ...]):
+def _window(
+    rng: np.random.Generator, bank: tuple[NDArray, ...], shape: tuple[int, ...]
+) -> tuple[NDArray, ...]:
     """The same seeded random window of every array of a bank, reshaped to ``shape``."""
     n = int(np.prod(shape))
     start = int(rng.integers(0, bank[0].size - n))
