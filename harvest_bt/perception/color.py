@@ -627,32 +627,44 @@ class ColorPerceiver:
         # reach above it; else the strand nearest the box.
         inside = labels[max(0, gb[1]) : gb[3], max(0, gb[0]) : gb[2]]
         counts = np.bincount(inside.ravel(), minlength=len(labels) and int(labels.max()) + 1)
-        best, best_key = None, None
+        ranked = []
         for b in blobs:
             n_in = int(counts[b.label]) if b.label < len(counts) else 0
             d = max(0, gb[1] - b.box[3]) + max(0, b.box[0] - gb[2], gb[0] - b.box[2])
-            near3d = 1
-            if centre is not None:
-                sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
-                bv, bu = np.nonzero(labels[sub] == b.label)
-                step = max(1, bv.size // 100)
-                bv, bu = bv[::step] + b.box[1], bu[::step] + b.box[0]
-                z = roi.depth[bv, bu].astype(float) + c.peduncle_radius_m
-                pts = world_points(
-                    obs, (bu + roi.box[0]).astype(float), (bv + roi.box[1]).astype(float), z
-                )
-                q = np.stack([bu, bv], 1).astype(float)
-                sv = np.linalg.svd(q - q.mean(0), compute_uv=False)
-                near3d = int(
-                    float(np.linalg.norm(pts - centre, axis=1).min()) < c.strand_reach_m
-                    and sv[1] < 0.5 * sv[0]  # elongated: a strand, not a calyx
-                )
-            key = (near3d, n_in * (2 if b.box[1] < gb[1] else 1), -d)
-            if best_key is None or key > best_key:
-                best, best_key = b, key
+            ranked.append(((n_in * (2 if b.box[1] < gb[1] else 1), -d), b))
+        ranked.sort(key=lambda kb: kb[0], reverse=True)
+        best = ranked[0][1] if ranked else None
+        if centre is not None:
+            # The best-ranked strand near the truss in 3D (checked in rank order).
+            for _, b in ranked:
+                if self._near_strand(obs, roi, labels, b, centre):
+                    best = b
+                    break
         if best is None:
             return None
         return self._chain_up(obs, roi, labels, blobs, best.label, g)
+
+    def _near_strand(
+        self,
+        obs: Observation,
+        roi: _Roi,
+        labels: NDArray[np.int32],
+        b: Any,
+        centre: NDArray[np.float64],
+    ) -> bool:
+        """Whether a strand piece is elongated and passes within ``strand_reach_m``."""
+        c = self.config
+        sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
+        bv, bu = np.nonzero(labels[sub] == b.label)
+        step = max(1, bv.size // 100)
+        bv, bu = bv[::step] + b.box[1], bu[::step] + b.box[0]
+        q = np.stack([bu, bv], 1).astype(float)
+        sv = np.linalg.svd(q - q.mean(0), compute_uv=False)
+        if sv[1] >= 0.5 * sv[0]:
+            return False  # compact: a calyx, not a strand
+        z = roi.depth[bv, bu].astype(float) + c.peduncle_radius_m
+        pts = world_points(obs, q[:, 0] + roi.box[0], q[:, 1] + roi.box[1], z)
+        return float(np.linalg.norm(pts - centre, axis=1).min()) < c.strand_reach_m
 
     def _chain_up(
         self,

@@ -129,11 +129,13 @@ def components(mask: Mask, min_area: int = 1) -> tuple[NDArray[np.int32], list[B
     # On the bounding crop only: sparse masks label several times faster.
     n, sub_labels, stats, cents = cv2.connectedComponentsWithStats(sub, connectivity=8)
     labels[r0 : r0 + sub.shape[0], c0 : c0 + sub.shape[1]] = sub_labels
+    # Only the kept components become Blobs (noise leaves many specks), largest first.
+    keep = np.flatnonzero(stats[1:, 4] >= min_area) + 1
+    keep = keep[np.argsort(-stats[keep, 4], kind="stable")]
     blobs = []
-    for i in range(1, n):
-        x, y, w, h, area = (int(v) for v in stats[i])
-        if area >= min_area:
-            box = (x + c0, y + r0, x + c0 + w, y + r0 + h)
-            blobs.append(Blob(i, area, box, (float(cents[i][0]) + c0, float(cents[i][1]) + r0)))
-    blobs.sort(key=lambda b: -b.area)
+    for i, (x, y, w, h, area), (cu, cv) in zip(
+        keep.tolist(), stats[keep].tolist(), cents[keep].tolist(), strict=True
+    ):
+        box = (x + c0, y + r0, x + c0 + w, y + r0 + h)
+        blobs.append(Blob(i, area, box, (cu + c0, cv + r0)))
     return labels, blobs
