@@ -44,10 +44,15 @@ from harvest_bt.perception.answers import (
 )
 from harvest_bt.perception.color_config import ColorConfig
 from harvest_bt.perception.errors import PerceptionError
-from harvest_bt.perception.geometry import backproject, px_per_m
+from harvest_bt.perception.geometry import backproject, median, px_per_m
 from harvest_bt.perception.grasp_score import leaf_grasp_score
 from harvest_bt.perception.observation import Observation
-from harvest_bt.perception.peduncle import kink_fit, peduncle_prior, strand_extension
+from harvest_bt.perception.peduncle import (
+    kink_fit,
+    near_stem_fit,
+    peduncle_prior,
+    strand_extension,
+)
 from harvest_bt.perception.segmentation import components, refine, to_hsv
 from harvest_bt.perception.stems import Stem, find_stems, nearest_stem, world_points
 from harvest_bt.perception.truss_groups import (
@@ -266,7 +271,7 @@ class ColorPerceiver:
                     int(vv.max()) + 1 + b[1] + oy,
                 )
                 cen = (float(uu.mean()) + b[0] + ox, float(vv.mean()) + b[1] + oy)
-                g = Group(box, int(vv.size), float(np.median(dz)), cen, 1)
+                g = Group(box, int(vv.size), median(dz), cen, 1)
                 crop.located[truss.box] = g
                 return g, crop
         raise PerceptionError(
@@ -378,7 +383,7 @@ class ColorPerceiver:
             dist = abs(u_at - u_top)
             if best is None or dist < best[0]:
                 dz = roi.depth[rows][b.box[1] : b.box[3], b.box[0] : b.box[2]][sub]
-                z = float(np.median(dz))
+                z = median(dz)
                 best = (dist, u_at, b.centroid[0] + roi.box[0], b.centroid[1] + r0 + roi.box[1], z)
         if best is None or best[0] > c.stem_reach_m * s:
             return None
@@ -694,7 +699,7 @@ class ColorPerceiver:
             q = pix[:: max(1, len(pix) // 300)]
             axis = np.linalg.svd(q - q.mean(0), full_matrices=False)[2][0]
             top = pix[pix[:, 1] <= top_v + 2].astype(int)
-            z_top = float(np.median(roi.depth[top[:, 1], top[:, 0]]))
+            z_top = median(roi.depth[top[:, 1], top[:, 0]])
             upper = pix[pix[:, 1] <= top_v + reach]
             upper = upper[:: max(1, len(upper) // 200)]
             lo, hi = upper.min(0) - reach, upper.max(0) + reach
@@ -719,7 +724,7 @@ class ColorPerceiver:
                     continue  # compact: a calyx on a fruit, not a piece of strand
                 if abs(float(bvt[0] @ axis)) < np.cos(c.strand_gap_angle):
                     continue  # across the strand: a calyx's rim, not its continuation
-                bz = float(np.median(roi.depth[sub][own]))
+                bz = median(roi.depth[sub][own])
                 if abs(bz - z_top) < c.strand_gap_depth_m:
                     pick, pick_gap, pick_pix = b, gap, bp
             if pick is None:
@@ -802,10 +807,17 @@ class ColorPerceiver:
             near = np.linalg.norm(pts - top, axis=1) < c.peduncle_fit_m
             stem, ev["stem_from"] = self._stem_axis(obs, roi, g, pts)
             kink = None if stem is None else kink_fit(self.config, pts, stem)
+            zone = None if stem is None or kink is not None else near_stem_fit(c, pts, stem)
             if kink is not None:
                 p, d, info = kink
                 axis = tuple(float(x) for x in d)
                 source = "peduncle_kink"
+                ev.update(info)
+                ev["stem_axis_xy"] = [float(x) for x in stem]
+            elif zone is not None and stem is not None:
+                p, d, info = zone
+                axis = tuple(float(x) for x in d)
+                source = "peduncle_near_stem"
                 ev.update(info)
                 ev["stem_axis_xy"] = [float(x) for x in stem]
             elif near.sum() >= c.min_peduncle_px:

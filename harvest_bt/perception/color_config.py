@@ -52,6 +52,11 @@ class ColorConfig:
         max_peduncle_tilt: A fitted strand steeper than this below horizontal is taken
             for the rachis (the peduncle hidden) in [rad].
         nominal_peduncle_tilt: Peduncle tilt below horizontal assumed then in [rad].
+        peduncle_zone_m: Strand points nearer the stem's axis than this (horizontally)
+            are on the peduncle whatever its length in [m] (scenes: a rachis starts
+            at least 6.7 cm out).
+        peduncle_tilt_range: Tilts below horizontal a peduncle fitted to those points
+            is clipped to in [rad] (scenes: 0.1-0.35).
         kink_range_m: Distances from the stem's axis searched for the peduncle's end
             (its bend into the rachis) in [m].
         kink_reach_m: Strand points farther than this from the stem are not fitted [m].
@@ -128,6 +133,8 @@ class ColorConfig:
     stem_radius_m: float = 0.011
     max_peduncle_tilt: float = 0.45
     nominal_peduncle_tilt: float = 0.22
+    peduncle_zone_m: float = 0.075
+    peduncle_tilt_range: tuple[float, float] = (0.05, 0.4)
     kink_range_m: tuple[float, float] = (0.05, 0.10)
     kink_reach_m: float = 0.16
     kink_min_bend: float = 0.12

@@ -14,6 +14,24 @@ from harvest_bt.perception.errors import PerceptionError
 from harvest_bt.perception.observation import Observation
 
 
+def median(values: NDArray[np.floating]) -> float:
+    """Median of an array's values, as ``np.median`` but without its overhead.
+
+    ``np.median`` costs ~20-40 us a call on small arrays; this sorts (small arrays) or
+    partitions (large ones) directly.
+
+    Args:
+        values: A non-empty array of any shape.
+    """
+    a = np.asarray(values).ravel()
+    n = a.size
+    if n == 0:
+        raise ValueError("median of an empty array")
+    lo, hi = (n - 1) // 2, n // 2
+    s = np.sort(a) if n < 256 else np.partition(a, (lo, hi))
+    return 0.5 * (float(s[lo]) + float(s[hi]))
+
+
 def window_depth(
     depth: NDArray[np.float32],
     u: float,
@@ -49,7 +67,7 @@ def window_depth(
         if mask is not None:
             ok &= mask[sl]
         if ok.any():
-            return float(np.median(d[ok]))
+            return median(d[ok])
         if r >= max_half:
             raise PerceptionError(
                 "geometry", "depth", f"no valid depth within {r} px of ({u:.1f}, {v:.1f})"

@@ -216,12 +216,18 @@ class OraclePerceiver:
             local = rot0.reshape(3, 3).T @ (p - base)
             p = self.data.xpos[bid] + self.data.xmat[bid].reshape(3, 3) @ local
         u, v, _ = obs.world_to_pixel(p)
+        au, av, _ = obs.world_to_pixel(np.asarray(leaf.base, float))
         return PointAnswer(
             pixel=(float(u), float(v)),
             point=tuple(float(x) for x in p),
             leaf_id=leaf.id,
             latency_ms=(time.perf_counter() - t0) * 1e3,
-            evidence=self._evidence(truss=t.id, leaf=leaf.id, occluding_leaves=list(leaves)),
+            evidence=self._evidence(
+                truss=t.id,
+                leaf=leaf.id,
+                occluding_leaves=list(leaves),
+                attachment=(float(au), float(av)),
+            ),
         )
 
     def cut_point(self, obs: Observation, truss: TrussRef) -> CutPointAnswer:

@@ -73,6 +73,47 @@ def kink_fit(
     return a + (r - a) * c.cut_fraction, d, info
 
 
+def near_stem_fit(
+    cfg: ColorConfig, pts: NDArray[np.float64], stem: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], dict[str, Any]] | None:
+    """Peduncle from strand points seen near the stem, when no bend is seen.
+
+    Points within ``peduncle_zone_m`` of the stem's axis (horizontally) lie on the
+    peduncle whatever its length (a rachis starts farther out). Height against
+    distance from the axis is fitted by a line, its tilt clipped to the peduncle's
+    range (``peduncle_tilt_range``), and the cut point is where a nominal peduncle's
+    ``cut_fraction`` falls on it. None when fewer than ``min_peduncle_px`` points
+    lie in the zone.
+    """
+    c = cfg
+    rel = pts[:, :2] - stem
+    hd = np.linalg.norm(rel, axis=1)
+    keep = (hd > c.stem_radius_m) & (hd < c.peduncle_zone_m)
+    if keep.sum() < c.min_peduncle_px:
+        return None
+    horiz = np.median(rel[keep] / hd[keep, None], axis=0)
+    horiz /= np.linalg.norm(horiz)
+    sd = rel[keep] @ horiz
+    zz = pts[keep, 2]
+    sm, zm = float(np.median(sd)), float(np.median(zz))
+    var = float(((sd - sm) ** 2).sum())
+    slope = float(((sd - sm) * (zz - zm)).sum() / var) if var > 1e-8 else 0.0
+    lo, hi = c.peduncle_tilt_range
+    tilt = float(np.clip(np.arctan(-slope), lo, hi))
+    h_cut = c.stem_radius_m + c.cut_fraction * c.peduncle_length_m * np.cos(tilt)
+    z_cut = zm + (sm - h_cut) * np.tan(tilt)
+    p = np.array([stem[0], stem[1], 0.0]) + np.array([horiz[0], horiz[1], 0.0]) * h_cut
+    p[2] = z_cut
+    d = np.array([horiz[0] * np.cos(tilt), horiz[1] * np.cos(tilt), -np.sin(tilt)])
+    info = {
+        "zone_points": int(keep.sum()),
+        "zone_from_m": float(sd.min()),
+        "fit_tilt_rad": float(np.arctan(-slope)),
+        "peduncle_tilt_rad": tilt,
+    }
+    return p, d, info
+
+
 def peduncle_prior(
     cfg: ColorConfig,
     on_stem: NDArray[np.float64],

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from harvest_bt.perception.color_config import ColorConfig
-from harvest_bt.perception.geometry import px_per_m
+from harvest_bt.perception.geometry import median, px_per_m
 from harvest_bt.perception.observation import Observation
 from harvest_bt.perception.segmentation import components, refine
 
@@ -136,7 +136,7 @@ def blob_groups(
     z = []
     for b in blobs:
         sl = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
-        z.append(float(np.median(depth[sl][labels[sl] == b.label])))
+        z.append(median(depth[sl][labels[sl] == b.label]))
     parent = list(range(len(blobs)))
 
     def find(i: int) -> int:
@@ -184,9 +184,7 @@ def blob_groups(
             )
             cu = (float(uu.mean()) + pbox[0]) * scale + ou
             cv = (float(vv.mean()) + pbox[1]) * scale + ov
-            groups.append(
-                Group(gb, int(vv.size) * scale * scale, float(np.median(zz)), (cu, cv), len(idx))
-            )
+            groups.append(Group(gb, int(vv.size) * scale * scale, median(zz), (cu, cv), len(idx)))
     groups.sort(key=lambda g: g.centroid[0])
     return groups
 
@@ -220,12 +218,10 @@ def fruit_groups(
     if not blobs:
         return []
     zs = [
-        float(
-            np.median(
-                depth[b.box[1] : b.box[3], b.box[0] : b.box[2]][
-                    labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label
-                ]
-            )
+        median(
+            depth[b.box[1] : b.box[3], b.box[0] : b.box[2]][
+                labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label
+            ]
         )
         for b in blobs
     ]
@@ -253,7 +249,7 @@ def fruit_groups(
     for u, v, r, bi in fruits:
         win = depth[int(v) - 1 : int(v) + 2, int(u) - 1 : int(u) + 2]
         win = win[win > 0]
-        d = float(np.median(win)) if win.size else zs[bi]
+        d = median(win) if win.size else zs[bi]
         rad = r / s_px[bi]
         uf, vf = u * scale + ou, v * scale + ov
         centres.append(obs.pixel_to_world(uf, vf, d + rad))
@@ -326,7 +322,7 @@ def fruit_groups(
             Group(
                 gb,
                 int(uu.size) * scale * scale,
-                float(np.median(dd)),
+                median(dd),
                 (float(uu.mean()) * scale + ou, float(vv.mean()) * scale + ov),
                 len(parts),
             )
