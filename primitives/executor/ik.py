@@ -80,6 +80,9 @@ FRAME_LM_DAMPING: float = 1e-3
 RIGID_PARTS: tuple[str, ...] = ("trellis", "bin")
 SOLVER = "daqp"
 _EYE6 = np.eye(6)
+#: Added to each pair's detection distance in the broad phase [m]: the box test then
+#: passes every pair it passed as ``|a - b| - (ha + hb) < d`` whatever the rounding.
+_BROADPHASE_SLACK_M = 1e-9
 
 
 def _narrowed(model: mujoco.MjModel, arms: Mapping[str, ArmIndex]) -> mujoco.MjModel:
@@ -390,6 +393,12 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
                 pairs=[(int(a), int(b)) for a, b in pairs],
                 detect_list=[float(x) for x in self._detect[idx]],
                 dmin_list=[float(x) for x in self._dmin[idx]],
+                first=(3 * inverse[None, :, 0] + np.arange(3)[:, None]).reshape(-1),
+                second=(3 * inverse[None, :, 1] + np.arange(3)[:, None]).reshape(-1),
+                detect3=np.tile(self._detect[idx] + _BROADPHASE_SLACK_M, 3),
+                abs_rot=np.empty((len(geoms), 9)),
+                half=np.empty((len(geoms), 3)),
+                near=np.empty((3, len(idx)), dtype=bool),
             )
             self._driven_cache[arms] = sel
         return sel
@@ -428,18 +437,25 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         if not len(sel.pairs):
             return np.zeros((0, ncol)), np.zeros(0)
         # Broad phase: world axis-aligned boxes of the geoms (from their local boxes).
-        # (``take`` rather than fancy indexing: a few times cheaper on these sizes.)
+        # (``take`` rather than fancy indexing: a few times cheaper on these sizes; the
+        # per-pair arrays are axis-major, so the test over the 3 axes is an elementwise
+        # reduction, not one along a short last axis.)
         g = sel.geoms
-        rot = data.geom_xmat.take(g, axis=0).reshape(-1, 3, 3)
-        box = np.empty((len(g), 6))
-        box[:, :3] = data.geom_xpos.take(g, axis=0)
+        rot = data.geom_xmat.take(g, axis=0)
+        centre = data.geom_xpos.take(g, axis=0)
         if sel.offset:
-            box[:, :3] += np.einsum("gij,gj->gi", rot, sel.aabb_c)
-        box[:, 3:] = np.einsum("gij,gj->gi", np.abs(rot), sel.aabb_h)
-        # Per pair and axis: |centre a - centre b| - (half a + half b), through the
-        # pairs' signed and unsigned incidence matrices (one product each).
-        gap = np.abs(sel.diff @ box[:, :3]) - sel.incidence @ box[:, 3:]
-        near = np.flatnonzero(gap.max(axis=1) < sel.detect).tolist()
+            centre += np.einsum("gij,gj->gi", rot.reshape(-1, 3, 3), sel.aabb_c)
+        np.abs(rot, out=sel.abs_rot)
+        half = np.einsum("gij,gj->gi", sel.abs_rot.reshape(-1, 3, 3), sel.aabb_h, out=sel.half)
+        # Per axis and pair: |centre a - centre b| < half a + half b + detection distance.
+        c, h = centre.reshape(-1), half.reshape(-1)
+        gap = c.take(sel.first)
+        gap -= c.take(sel.second)
+        reach = h.take(sel.first)
+        reach += h.take(sel.second)
+        reach += sel.detect3
+        np.less(np.abs(gap, out=gap), reach, out=sel.near.reshape(-1))
+        near = np.logical_and.reduce(sel.near, axis=0).nonzero()[0].tolist()
         if not near:
             return np.zeros((0, ncol)), np.zeros(0)
         rows, ub = [], []
@@ -489,6 +505,11 @@ class _DrivenQP:
         vmax_dt: Largest joint step per control period [rad].
         posture: Posture target of the columns [rad].
         eye: Identity matrix of the columns' size.
+        neg_vmax_dt: ``-vmax_dt``.
+        upper: Scratch bounds of the QP, simple bounds first, then one per pair.
+        lower: Likewise; the pairs' rows have no lower bound.
+        sense: Constraint types of the QP (all inequalities; daqp does not write it).
+        no_rows: A constraint matrix with no rows.
     """
 
     cols: np.ndarray
@@ -499,6 +520,11 @@ class _DrivenQP:
     vmax_dt: np.ndarray
     posture: np.ndarray
     eye: np.ndarray
+    neg_vmax_dt: np.ndarray
+    upper: np.ndarray
+    lower: np.ndarray
+    sense: np.ndarray
+    no_rows: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -517,6 +543,14 @@ class _DrivenPairs:
         pairs: The pairs' geom ids.
         detect_list: ``detect`` as Python floats.
         dmin_list: Minimum distance of each pair (with the tracking margin) [m].
+        first: Per axis and pair (axis-major), the flat index of the pair's first geom
+            in a (geoms, 3) array; ``second`` likewise for its second geom.
+        second: See ``first``.
+        detect3: ``detect`` per axis and pair (axis-major), plus
+            :data:`_BROADPHASE_SLACK_M` [m].
+        abs_rot: Scratch (geoms, 9): absolute world rotation matrices.
+        half: Scratch (geoms, 3): world bounding-box half sizes [m].
+        near: Scratch (3, pairs): per axis, whether the boxes are within reach.
     """
 
     mask: np.ndarray
@@ -530,6 +564,12 @@ class _DrivenPairs:
     pairs: list[tuple[int, int]]
     detect_list: list[float]
     dmin_list: list[float]
+    first: np.ndarray
+    second: np.ndarray
+    detect3: np.ndarray
+    abs_rot: np.ndarray
+    half: np.ndarray
+    near: np.ndarray
 
 
 class DualArmIK:
@@ -581,6 +621,8 @@ class DualArmIK:
             )
             for arm in ARMS
         }
+        #: Per arm, its frame task's negated cost, as a vector and as a column.
+        self._neg_cost = {arm: (-t.cost, -t.cost[:, None]) for arm, t in self.frame_tasks.items()}
         self.posture_task = mink.PostureTask(model, cost=POSTURE_COST)
         self.posture_task.set_target(model.qpos0 if posture is None else posture)
         self.pair_groups = collision_pairs(model, self.arms)
@@ -653,6 +695,8 @@ class DualArmIK:
         if qp is None:
             arms = [a for a in ARMS if a in driven]
             cols = np.concatenate([self.arms[a].dofadr for a in arms])
+            n = len(cols) + len(self.pairs)
+            lower = np.full(n, -1e30)  # rows have no lower bound
             qp = _DrivenQP(
                 cols=cols,
                 qadr=self._qadr_of_dof[cols].copy(),
@@ -662,6 +706,11 @@ class DualArmIK:
                 vmax_dt=self._vmax[cols] * self.dt,
                 posture=self._posture_q[self._qadr_of_dof[cols]].copy(),
                 eye=np.eye(len(cols)),
+                neg_vmax_dt=-(self._vmax[cols] * self.dt),
+                upper=np.empty(n),
+                lower=lower,
+                sense=np.zeros(n, dtype=np.int32),
+                no_rows=np.zeros((0, len(cols))),
             )
             self._driven[driven] = qp
         return qp
@@ -696,11 +745,16 @@ class DualArmIK:
         mujoco.mj_jacSite(self.model, data, jac[:3], jac[3:], site)
         jac_local = _lie.se3_rotation_adjoint_from_xmat(xmat) @ jac[:, dofs]
         error = _lie.se3_rminus(target, frame)
-        jacobian = -_lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)) @ jac_local
-        cost = task.cost
-        weighted_error = cost * (-task.gain * error)
+        jacobian = _lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)) @ jac_local
+        # cost * (-gain * error) and cost * -jacobian, with the signs folded into the
+        # negated cost (exact: a negation commutes with every rounding; gain 1).
+        neg_cost, neg_cost_col = self._neg_cost[arm]
+        if task.gain == 1.0:
+            weighted_error = neg_cost * error
+        else:  # pragma: no cover - the executor's frame tasks keep mink's gain 1
+            weighted_error = task.cost * (-task.gain * error)
         mu = task.lm_damping * float(weighted_error @ weighted_error)
-        return cost[:, None] * jacobian, weighted_error, mu
+        return neg_cost_col * jacobian, weighted_error, mu
 
     def solve(
         self,
@@ -731,13 +785,42 @@ class DualArmIK:
             measured: The simulated state, when the pairs' measured distances should
                 also count (see :meth:`PairCollisionLimit.rows`).
         """
+        qp, x = self._solve_columns(q, targets, joint_steps, measured)
+        v = np.zeros(self.model.nv)
+        if x is not None:
+            v.put(qp.cols, x / self.dt)
+        return v
+
+    def driven_velocity(
+        self,
+        q: np.ndarray,
+        targets: Mapping[str, tuple[np.ndarray, np.ndarray]],
+        joint_steps: Mapping[str, np.ndarray] | None = None,
+    ) -> np.ndarray | None:
+        """:meth:`solve`'s velocity of the driven arm joints only [rad/s].
+
+        The joints of the arms in ``targets`` or ``joint_steps``, in ``ARMS`` order, 6
+        each (what ``solve(...).take(dofadr)`` gives); None where :meth:`solve` gives
+        zeros (no solution).
+        """
+        _, x = self._solve_columns(q, targets, joint_steps, None)
+        return None if x is None else x / self.dt
+
+    def _solve_columns(
+        self,
+        q: np.ndarray,
+        targets: Mapping[str, tuple[np.ndarray, np.ndarray]],
+        joint_steps: Mapping[str, np.ndarray] | None,
+        measured: mujoco.MjData | None,
+    ) -> tuple[_DrivenQP, np.ndarray | None]:
+        """The reduced QP's driven arms and its solution ``dq`` [rad] (None: none found)."""
         model = self.model
         data = self.configuration.data
         data.qpos[:] = q
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
         joint_steps = joint_steps or {}
-        driven = frozenset(targets) | frozenset(joint_steps)
+        driven = frozenset(targets) | frozenset(joint_steps) if joint_steps else frozenset(targets)
         qp = self._driven_qp(driven)
         residuals = []
         mu = 0.0
@@ -750,7 +833,8 @@ class DualArmIK:
         qc = q.take(qp.qadr)
         p2 = self._posture_w * self._posture_w
         hess = qp.eye * (p2 + IK_DAMPING + mu)
-        c = p2 * (qc - qp.posture)
+        c = qc - qp.posture
+        c *= p2
         for o, j, e in residuals:
             hess[o : o + 6, o : o + 6] += j.T @ j
             c[o : o + 6] -= e @ j
@@ -759,24 +843,28 @@ class DualArmIK:
             o = qp.offsets[arm]
             hess[o : o + 6, o : o + 6] += _EYE6 * w2
             c[o : o + 6] -= w2 * np.asarray(step, dtype=float)
-        # Configuration limit (mink's gain) and velocity limit as simple bounds on dq.
-        upper = np.minimum(self._cfg_gain * (qp.q_hi - qc), qp.vmax_dt)
-        lower = np.maximum(-self._cfg_gain * (qc - qp.q_lo), -qp.vmax_dt)
-        upper = np.maximum(upper, lower)  # a joint beyond its margin: back in, never infeasible
+        # Configuration limit (mink's gain) and velocity limit as simple bounds on dq,
+        # then the collision rows' bounds (buffers of the driven set; daqp copies them).
+        n = len(qp.cols)
+        gain = self._cfg_gain
+        upper = qp.upper[:n]
+        lower = qp.lower[:n]
+        np.subtract(qp.q_hi, qc, out=upper)
+        upper *= gain
+        np.minimum(upper, qp.vmax_dt, out=upper)
+        np.subtract(qp.q_lo, qc, out=lower)
+        lower *= gain
+        np.maximum(lower, qp.neg_vmax_dt, out=lower)
+        np.maximum(upper, lower, out=upper)  # a joint beyond its margin: back in, never infeasible
         self.collision_limit.set_driven(driven)
         g, h = self.collision_limit.rows(data, self.dt, qp.cols, measured)
+        k = n + len(h)
         if len(h):
-            bupper = np.concatenate([upper, h])
-            blower = np.concatenate([lower, self._no_lower[: len(h)]])
+            qp.upper[n:k] = h
         else:
-            bupper, blower = upper, lower
-        sense = np.zeros(len(bupper), dtype=np.int32)
-        x, _, flag, _ = daqp.solve(hess, c, g, bupper, blower, sense)
-        v = np.zeros(model.nv)
-        if flag < 1:
-            return v
-        v.put(qp.cols, np.asarray(x) / self.dt)
-        return v
+            g = qp.no_rows
+        x, _, flag, _ = daqp.solve(hess, c, g, qp.upper[:k], qp.lower[:k], qp.sense[:k])
+        return qp, (None if flag < 1 else x)
 
     def solve_reference(
         self,
