@@ -23,8 +23,11 @@ from harvest_bt.perception import (
     leaf_grasp_score,
     window_depth,
 )
-from harvest_bt.perception.peduncle import kink_fit
+from harvest_bt.perception.geometry import median
+from harvest_bt.perception.peduncle import kink_fit, near_stem_fit
 from harvest_bt.perception.segmentation import LEAF_BAND, RED_BAND, HueBand, components, refine
+from harvest_bt.perception.truss_groups import split_by_lines
+from harvest_bt.scene.plant import sample_truss
 
 W, H = 640, 480
 POSE = np.eye(4)
@@ -253,6 +256,67 @@ def test_kink_fit_finds_peduncle_end():
     # A straight strand (no bend) gives no answer.
     straight = a + np.concatenate([s1, s2 + length])[:, None] * ped
     assert kink_fit(ColorConfig(), straight, stem) is None
+
+
+def test_near_stem_fit_from_the_peduncle_start_only():
+    # Only the first 40 % of the peduncle is seen (a leaf hides the rest and the bend):
+    # the cut point comes from those points and the nominal peduncle length.
+    rng = np.random.default_rng(1)
+    stem = np.array([0.55, 0.0])
+    horiz = np.array([-np.cos(0.3), -np.sin(0.3), 0.0])
+    tilt, length = 0.22, 0.07
+    a = np.array([*stem, 1.2]) + horiz * 0.011
+    ped = horiz * np.cos(tilt) - np.array([0, 0, np.sin(tilt)])
+    pts = a + rng.uniform(0, 0.4 * length, 200)[:, None] * ped
+    pts += rng.normal(0, 0.0015, pts.shape)
+    cut, d, info = near_stem_fit(ColorConfig(), pts, stem)
+    assert np.linalg.norm(cut - (a + ped * length * 0.55)) < 0.003
+    assert float(d @ ped) > 0.99
+    assert info["zone_points"] >= 190  # those inside the stem's radius are dropped
+    # Points only beyond the zone (a rachis far from the stem) give no answer.
+    far = a + (0.09 + rng.uniform(0, 0.05, 50))[:, None] * ped
+    assert near_stem_fit(ColorConfig(), far, stem) is None
+
+
+def _row_fruit(seed: int, stems: list[tuple[float, float]], sides: list[int]):
+    rng = np.random.default_rng(seed)
+    trusses = [
+        sample_truss(rng, xy, 1.2, "ripe", side) for xy, side in zip(stems, sides, strict=True)
+    ]
+    centres = np.concatenate([t.fruit_centres for t in trusses])
+    owner = np.concatenate([[i] * len(t.fruit_centres) for i, t in enumerate(trusses)])
+    return centres + rng.normal(0, 0.004, centres.shape), owner
+
+
+def test_split_by_lines_parts_neighbour_trusses_and_keeps_one_whole():
+    cfg = ColorConfig()
+    split = kept = 0
+    for seed in range(300):
+        # Two plants 0.2 m apart whose trusses touch (nearest fruit centres closer than
+        # the linkage, farther than two radii: the generator lets no fruit overlap).
+        centres, owner = _row_fruit(seed, [(0.55, 0.0), (0.55, 0.2)], [0, 0])
+        gap = np.linalg.norm(centres[owner == 0][:, None] - centres[owner == 1][None], axis=-1)
+        if not 0.045 <= gap.min() < cfg.fruit_link_m:
+            continue
+        out = np.asarray(split_by_lines(cfg, centres, [0] * len(centres)))
+        pure = all(len(set(owner[out == k])) == 1 for k in set(out.tolist()))
+        split += int(pure and len(set(out.tolist())) == 2)
+        kept += 1
+    # Measured: 35 of 45 touching pairs split exactly, 2 stay merged, 8 split impurely.
+    assert kept >= 30 and split >= 0.7 * kept, (split, kept)
+    for seed in range(60):
+        # One truss alone (its fruit zig-zag about the rachis) is never split.
+        centres, _ = _row_fruit(seed, [(0.55, 0.0)], [0])
+        assert set(split_by_lines(cfg, centres, [7] * len(centres))) == {7}
+
+
+def test_median_matches_numpy():
+    rng = np.random.default_rng(2)
+    for n in (1, 2, 9, 10, 255, 256, 1001):
+        a = rng.normal(size=n).astype(np.float32)
+        assert median(a) == pytest.approx(float(np.median(a.astype(float))), abs=1e-6)
+    with pytest.raises(ValueError, match="empty"):
+        median(np.zeros(0))
 
 
 def test_config_validates_with_choices():
