@@ -174,7 +174,11 @@ def test_eval_and_demo_scenes_are_unchanged() -> None:
     prints = golden_module.compute()
     assert set(prints) == set(golden)
     changed = [k for k, v in prints.items() if v["plants"] != golden[k]["plants"]]
-    assert not changed, f"{len(changed)} eval/demo scenes changed: {changed[:10]}"
+    assert not changed, (
+        f"{len(changed)} eval/demo scenes changed: {changed[:10]}. If that is meant (a plant "
+        "or robot parameter changed on purpose), rerun python tests/golden/scene_fingerprints.py"
+        " --write and say so: the behaviour tree is tuned on these scenes"
+    )
 
 
 @pytest.mark.parametrize(
