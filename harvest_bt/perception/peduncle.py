@@ -33,6 +33,8 @@ def kink_fit(
     keep = (hd > c.stem_radius_m) & (hd < c.kink_reach_m)
     if keep.sum() < 4 * c.min_peduncle_px:
         return None
+    idx = np.flatnonzero(keep)
+    keep = idx[:: max(1, len(idx) // 300)]  # enough for a hinge; the batch costs O(n)
     horiz = np.median(rel[keep] / hd[keep, None], axis=0)
     horiz /= np.linalg.norm(horiz)
     sd = rel[keep] @ horiz

@@ -86,8 +86,8 @@ def find_stems(
     lo = xy.min(0)
     cells = np.floor((xy - lo) / bin_m).astype(int)
     shape = tuple(int(x) + 3 for x in cells.max(0))
-    hist = np.zeros(shape, float)
-    np.add.at(hist, (cells[:, 0] + 1, cells[:, 1] + 1), 1.0)
+    flat = (cells[:, 0] + 1) * shape[1] + cells[:, 1] + 1
+    hist = np.bincount(flat, minlength=shape[0] * shape[1]).reshape(shape).astype(float)
     # 3x3 box sum: a stem's votes straddle cell borders.
     pad = np.pad(hist, 1)
     box = sum(pad[i : i + shape[0], j : j + shape[1]] for i in range(3) for j in range(3))
