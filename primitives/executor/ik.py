@@ -366,6 +366,8 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         self._bodies = model.geom_bodyid.tolist()
         self._jac1 = np.empty((3, model.nv))
         self._jac2 = np.empty((3, model.nv))
+        self._fromto_1 = self._fromto[:3]  # nearest point on the first geom [m]
+        self._fromto_2 = self._fromto[3:]  # ... and on the second
 
     def _driven_pairs(self, arms: frozenset[str]) -> _DrivenPairs:
         """The pairs involving ``arms``, with the broad-phase arrays over their geoms."""
@@ -460,6 +462,7 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
             return np.zeros((0, ncol)), np.zeros(0)
         rows, ub = [], []
         fromto, ft2, normal = self._fromto, self._ft2, self._normal
+        p1, p2 = self._fromto_1, self._fromto_2
         jac1, jac2 = self._jac1, self._jac2
         bodies = self._bodies
         for i in near:
@@ -468,13 +471,6 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
             dist = mujoco.mj_geomDistance(model, data, g1, g2, detect, fromto)
             if dist >= detect - 1e-12:
                 continue
-            # The contact normal's Jacobian (as mink's compute_contact_normal_jacobian).
-            normal[:] = fromto[3:] - fromto[:3]
-            mujoco.mju_normalize3(normal)
-            mujoco.mj_jac(model, data, jac2, None, fromto[3:], bodies[g2])
-            mujoco.mj_jac(model, data, jac1, None, fromto[:3], bodies[g1])
-            jac2 -= jac1
-            row = normal @ jac2
             if measured is not None:
                 dist = min(
                     dist,
@@ -482,10 +478,18 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
                         model, measured, g1, g2, self.collision_detection_distance, ft2
                     ),
                 )
+            # The contact normal's Jacobian (as mink's compute_contact_normal_jacobian),
+            # negated for a pair apart (the normal negated first: the same numbers).
+            np.subtract(p2, p1, out=normal)
+            mujoco.mju_normalize3(normal)
+            if dist >= 0:
+                np.negative(normal, out=normal)
+            mujoco.mj_jac(model, data, jac2, None, p2, bodies[g2])
+            mujoco.mj_jac(model, data, jac1, None, p1, bodies[g1])
+            jac2 -= jac1
+            row = normal @ jac2
             dmin = sel.dmin_list[i]
             ub.append(self.gain * (dist - dmin) / dt if dist > dmin else 0.0)
-            if dist >= 0:
-                row = -row
             rows.append(row if cols is None else row.take(cols))
         if not rows:
             return np.zeros((0, ncol)), np.zeros(0)
@@ -570,6 +574,35 @@ class _DrivenPairs:
     abs_rot: np.ndarray
     half: np.ndarray
     near: np.ndarray
+
+
+@dataclass(frozen=True)
+class _FrameViews:
+    """Views one arm's frame residual reads and writes (the IK's scratch data, buffers).
+
+    Attributes:
+        site: Tool site id.
+        xmat: The site's world rotation (row-major 9) in the IK's data.
+        xpos: The site's world position [m] in the IK's data.
+        frame_quat: Quaternion part of the site-pose buffer (wxyz).
+        frame_pos: Position part of the site-pose buffer [m].
+        target_quat: Quaternion part of the target-pose buffer (wxyz).
+        target_pos: Position part of the target-pose buffer [m].
+        jac_pos: Translational rows of the Jacobian buffer.
+        jac_rot: Rotational rows of the Jacobian buffer.
+        jac_cols: The arm's 6 columns of the Jacobian buffer.
+    """
+
+    site: int
+    xmat: np.ndarray
+    xpos: np.ndarray
+    frame_quat: np.ndarray
+    frame_pos: np.ndarray
+    target_quat: np.ndarray
+    target_pos: np.ndarray
+    jac_pos: np.ndarray
+    jac_rot: np.ndarray
+    jac_cols: np.ndarray
 
 
 class DualArmIK:
@@ -676,6 +709,22 @@ class DualArmIK:
             self._dofs[arm] = slice(int(d[0]), int(d[0]) + len(d))
         self._frame = np.empty(7)
         self._target = np.empty(7)
+        data = self.configuration.data
+        self._frame_views = {
+            arm: _FrameViews(
+                site=self.arms[arm].site,
+                xmat=data.site_xmat[self.arms[arm].site],
+                xpos=data.site_xpos[self.arms[arm].site],
+                frame_quat=self._frame[:4],
+                frame_pos=self._frame[4:],
+                target_quat=self._target[:4],
+                target_pos=self._target[4:],
+                jac_pos=self._jac[:3],
+                jac_rot=self._jac[3:],
+                jac_cols=self._jac[:, self._dofs[arm]],
+            )
+            for arm in ARMS
+        }
         self._driven: dict[frozenset[str], _DrivenQP] = {}
 
     def _freezer(self, active: frozenset[str]) -> mink.DofFreezingTask:
@@ -732,18 +781,15 @@ class DualArmIK:
             task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3(quat), pos))
             wj, we, mu = task.compute_qp_residual(self.configuration)
             return wj[:, dofs], we, mu
-        data = self.configuration.data
-        site = self.arms[arm].site
-        xmat = data.site_xmat[site]
-        frame = self._frame
-        mujoco.mju_mat2Quat(frame[:4], xmat)
-        frame[4:] = data.site_xpos[site]
-        target = self._target
-        target[:4] = quat
-        target[4:] = pos
-        jac = self._jac
-        mujoco.mj_jacSite(self.model, data, jac[:3], jac[3:], site)
-        jac_local = _lie.se3_rotation_adjoint_from_xmat(xmat) @ jac[:, dofs]
+        v = self._frame_views[arm]
+        frame, target = self._frame, self._target
+        xmat = v.xmat
+        mujoco.mju_mat2Quat(v.frame_quat, xmat)
+        v.frame_pos[:] = v.xpos
+        v.target_quat[:] = quat
+        v.target_pos[:] = pos
+        mujoco.mj_jacSite(self.model, self.configuration.data, v.jac_pos, v.jac_rot, v.site)
+        jac_local = _lie.se3_rotation_adjoint_from_xmat(xmat) @ v.jac_cols
         error = _lie.se3_rminus(target, frame)
         jacobian = _lie.se3_jlog(_lie.se3_inverse_multiply(target, frame)) @ jac_local
         # cost * (-gain * error) and cost * -jacobian, with the signs folded into the
