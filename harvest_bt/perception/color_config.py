@@ -96,6 +96,8 @@ class ColorConfig:
             clusters that stray more are tried as two lines.
         rachis_split_m: Two lines' fruit this far (mean) off each other's line are
             two trusses (a neighbour plant's) in [m].
+        rachis_one_line_m: Fruit parts split between rachis strands in the image whose
+            fruit lie this near (mean) each other's 3D line are one truss in [m].
         fruit_min_radius_m: Smallest visible fruit radius counted as a fruit in [m].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
@@ -155,6 +157,7 @@ class ColorConfig:
     min_fruit_per_rachis: int = 2
     rachis_fruit_tol_m: float = 0.035
     rachis_split_m: float = 0.06
+    rachis_one_line_m: float = 0.035
     fruit_min_radius_m: float = 0.008
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2

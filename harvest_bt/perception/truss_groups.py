@@ -271,7 +271,9 @@ def fruit_groups(
     if n:
         truss_of_fruit = split_by_lines(cfg, np.asarray(centres), truss_of_fruit)
     if strands is not None:
-        truss_of_fruit = _split_fruit_by_rachis(cfg, fruits, truss_of_fruit, strands, scale)
+        truss_of_fruit = _split_fruit_by_rachis(
+            cfg, fruits, truss_of_fruit, strands, scale, np.asarray(centres)
+        )
     # Blobs: their fruit's truss; without fruit, the nearest truss in 3D.
     pixel_truss: dict[int, list[tuple[NDArray[np.bool_], Box]]] = {}
     for bi, b in enumerate(blobs):
@@ -338,6 +340,27 @@ def _line_res(pts: NDArray[np.float64], sel: NDArray[np.bool_]) -> NDArray[np.fl
     d = np.linalg.svd(q - ctr, full_matrices=False)[2][0]
     rel = pts - ctr
     return np.linalg.norm(rel - np.outer(rel @ d, d), axis=1)
+
+
+def _join_on_line(
+    cfg: ColorConfig, pts: NDArray[np.float64], part: NDArray[np.int_]
+) -> NDArray[np.int_]:
+    """Parts of a fruit split joined again where they lie along one rachis line in 3D.
+
+    Two parts (each of two fruit or more) join when one's fruit lie within
+    ``rachis_one_line_m`` (mean) of the other's principal line: pieces of one rachis
+    broken in the image by a leaf or a fruit in front.
+    """
+    out = part.copy()
+    ids = [k for k in np.unique(part).tolist() if int((part == k).sum()) >= 2]
+    for i, a in enumerate(ids):
+        for b in ids[i + 1 :]:
+            sel = (part == a) | (part == b)
+            sub, sa = pts[sel], part[sel] == a
+            ra, rb = _line_res(sub, sa), _line_res(sub, ~sa)
+            if min(float(ra[~sa].mean()), float(rb[sa].mean())) < cfg.rachis_one_line_m:
+                out[out == out[part == b][0]] = out[part == a][0]
+    return out
 
 
 def _connected(pts: NDArray[np.float64], link_m: float) -> bool:
@@ -493,8 +516,13 @@ def _split_fruit_by_rachis(
     truss_of_fruit: list[int],
     strands: tuple[NDArray[np.int32], list[Any]],
     scale: int,
+    centres: NDArray[np.float64] | None = None,
 ) -> list[int]:
-    """Split fruit clusters between distinct rachis strands running through them."""
+    """Split fruit clusters between distinct rachis strands running through them.
+
+    With ``centres`` (world fruit centres), parts that continue one another's 3D line
+    stay together (:func:`_join_on_line`).
+    """
     labels, lines = strands
     if len(lines) < 2:
         return truss_of_fruit
@@ -529,6 +557,10 @@ def _split_fruit_by_rachis(
         counts = np.bincount(pick, minlength=len(own))
         if (counts[counts > 0] < cfg.min_fruit_per_rachis).any() or (counts > 0).sum() < 2:
             continue
+        if centres is not None:
+            pick = _join_on_line(cfg, centres[members], np.asarray(pick)).tolist()
+            if len(set(pick)) < 2:
+                continue
         for k in range(1, len(own)):
             for i, pk in zip(members, pick, strict=True):
                 if pk == k:
