@@ -656,8 +656,7 @@ class Executor:
         """Commanded joints and servo targets of the arms that move this period.
 
         ``v`` is the IK's velocity of the moving arms' joints, in ``ARMS`` order (None:
-        hold). Both arms at once when both move. (In-place ufuncs on fresh arrays: the
-        same roundings as the plain expressions, fewer temporaries.)
+        hold). Both arms at once when both move.
         """
         b = self._bundles.get(moving)
         if b is None:
@@ -669,35 +668,24 @@ class Executor:
             if len(moving) == 1
             else np.concatenate([self.q_cmd[a] for a in moving])
         )
-        if v is None:
-            step = np.zeros(len(b.dofadr))
-        else:
-            step = v * dt
+        step = v * dt if v is not None else np.zeros(len(b.dofadr))
         # The command may not run more than the tracking bound ahead of the measured
         # joint (it is never pulled back: a step only shrinks).
         qm = self.data.qpos.take(b.qadr)
-        lo = qm - b.bound
-        lo -= q_old
-        hi = qm + b.bound
-        hi -= q_old
-        np.maximum(step, np.minimum(lo, 0.0, out=lo), out=step)
-        np.minimum(step, np.maximum(hi, 0.0, out=hi), out=step)
-        q_new = q_old + step
-        np.maximum(q_new, b.lower, out=q_new)
-        np.minimum(q_new, b.upper, out=q_new)
-        qd = q_new - q_old
-        qd /= dt
+        step = np.minimum(
+            np.maximum(step, np.minimum(qm - b.bound - q_old, 0.0)),
+            np.maximum(qm + b.bound - q_old, 0.0),
+        )
+        q_new = np.minimum(np.maximum(q_old + step, b.lower), b.upper)
+        qd = (q_new - q_old) / dt
         # Velocity lead: a position servo trails a joint moving at qd by lead * qd;
         # commanding that much ahead makes the joint track q_new. The servo target
         # changes by at most the speed limit per period (the lead term would otherwise
         # jump with the commanded speed, and drop at a stop).
-        want = b.lead * qd
-        want += q_new
+        want = q_new + b.lead * qd
         prev = self.data.ctrl.take(b.actuators)
-        ctrl = np.maximum(want, prev - b.step_max, out=want)
-        np.minimum(ctrl, prev + b.step_max, out=ctrl)
-        np.maximum(ctrl, b.ctrl_lo, out=ctrl)
-        self.data.ctrl.put(b.actuators, np.minimum(ctrl, b.ctrl_hi, out=ctrl))
+        ctrl = np.minimum(np.maximum(want, prev - b.step_max), prev + b.step_max)
+        self.data.ctrl.put(b.actuators, np.minimum(np.maximum(ctrl, b.ctrl_lo), b.ctrl_hi))
         for k, arm in enumerate(moving):
             self.q_cmd[arm] = q_new[6 * k : 6 * k + 6]
             self.v_cmd[arm] = qd[6 * k : 6 * k + 6]
