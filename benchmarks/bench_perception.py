@@ -229,11 +229,17 @@ def summarise(rows: dict) -> dict:
         "cut_rmse_px": float(np.sqrt(np.mean(np.square(e2d)))) if e2d else None,
         "cut_mean_mm": float(np.mean(e3d)) if e3d else None,
         "leaf_on_share": sum(r["leaf_on"] for r in rows.values()) / ln if ln else None,
+        "latency_mean_ms": float(np.mean(lat)) if lat else None,
         "latency_median_ms": float(np.median(lat)) if lat else None,
         "latency_p95_ms": float(np.percentile(lat, 95)) if lat else None,
+        "cpu_mean_ms": float(np.mean(cpu)) if cpu else None,
         "cpu_median_ms": float(np.median(cpu)) if cpu else None,
         "cpu_p95_ms": float(np.percentile(cpu, 95)) if cpu else None,
         "latency_by_question_median_ms": {q: float(np.median(v)) for q, v in per_q.items()},
+        "latency_by_question_mean_p95_ms": {
+            q: (float(np.mean(v)), float(np.percentile(v, 95))) for q, v in per_q.items()
+        },
+        "load_average": os.getloadavg()[0],
     }
     return out
 
@@ -264,11 +270,16 @@ def table(s: dict) -> str:
         f"\nall: occlusion P {_f(a['occlusion_precision'])} R {_f(a['occlusion_recall'])} "
         f"F1 {_f(a['occlusion_f1'])}; cut 2D RMSE {_f(a['cut_rmse_px'], '{:.2f}')} px, "
         f"3D mean {_f(a['cut_mean_mm'], '{:.2f}')} mm; leaf points on occluder "
-        f"{_f(a['leaf_on_share'])}; latency per answer median "
+        f"{_f(a['leaf_on_share'])}; latency per answer mean "
+        f"{_f(a['latency_mean_ms'], '{:.2f}')} ms, median "
         f"{_f(a['latency_median_ms'], '{:.2f}')} ms, p95 {_f(a['latency_p95_ms'], '{:.2f}')} ms"
-        f" (thread CPU time median {_f(a['cpu_median_ms'], '{:.2f}')} ms, p95 "
-        f"{_f(a['cpu_p95_ms'], '{:.2f}')} ms); per question median "
-        + ", ".join(f"{q} {v:.2f}" for q, v in a["latency_by_question_median_ms"].items())
+        f" (thread CPU time mean {_f(a['cpu_mean_ms'], '{:.2f}')} ms, median "
+        f"{_f(a['cpu_median_ms'], '{:.2f}')} ms, p95 {_f(a['cpu_p95_ms'], '{:.2f}')} ms); "
+        "per question mean/p95 "
+        + ", ".join(
+            f"{q} {m:.2f}/{p:.2f}" for q, (m, p) in a["latency_by_question_mean_p95_ms"].items()
+        )
+        + f"; load average {a['load_average']:.1f} (other processes share the CPUs)"
     )
     return "\n".join(lines)
 
