@@ -24,6 +24,7 @@ allows 250 us per 10 ms step, and physics alone takes ~150 us of it on the robot
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -94,7 +95,14 @@ def reach_accuracy(arm: str, n: int, seed: int) -> dict[str, float]:
 
 
 def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
-    """Real-time factor and IK time of dual-arm reaches (out and home) on a scene."""
+    """Real-time factor and IK time of dual-arm reaches (out and home) on a scene.
+
+    Also the share of the process's CPU time spent in ``mj_step`` (timed with
+    ``time.thread_time`` around each call, ~1 us per control step) and the machine's
+    1-minute load average at the end (wall-clock figures depend on it).
+    """
+    import primitives.executor.executor as executor_module
+
     if scene == "robot":
         model, data = robot_only()
     else:
@@ -103,27 +111,42 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
     ex = Executor(model, data)
     targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
     wall = sim = cpu = 0.0
-    ik, ik_cpu = [], []
-    for _ in range(repeats):
-        c0, i0, s0, k0 = ex.ik_calls, ex.ik_time_s, ex.sim_time, ex.ik_cpu_s
-        t0 = time.perf_counter()
-        p0 = time.process_time()
-        hs = [
-            ex.submit({"arm": a, "action": "move", "target": p, "approach": [1.0, 0.0, 0.0]})
-            for a, p in targets.items()
-        ]
-        _run(ex, hs)
-        _run(ex, [ex.submit({"arm": a, "action": "home"}) for a in targets])
-        wall += time.perf_counter() - t0
-        cpu += time.process_time() - p0
-        sim += ex.sim_time - s0
-        ik.append((ex.ik_time_s - i0) / max(ex.ik_calls - c0, 1) * 1e3)
-        ik_cpu.append((ex.ik_cpu_s - k0) / max(ex.ik_calls - c0, 1) * 1e3)
+    ik, ik_cpu, rt_cpu = [], [], []
+    timed = _Timed()
+    saved = executor_module.mujoco
+    executor_module.mujoco = _PhysicsClock(timed)
+    try:
+        for _ in range(repeats):
+            c0, i0, s0, k0 = ex.ik_calls, ex.ik_time_s, ex.sim_time, ex.ik_cpu_s
+            t0 = time.perf_counter()
+            p0 = time.process_time()
+            hs = [
+                ex.submit({"arm": a, "action": "move", "target": p, "approach": [1.0, 0.0, 0.0]})
+                for a, p in targets.items()
+            ]
+            _run(ex, hs)
+            _run(ex, [ex.submit({"arm": a, "action": "home"}) for a in targets])
+            wall += time.perf_counter() - t0
+            dcpu = time.process_time() - p0
+            cpu += dcpu
+            sim += ex.sim_time - s0
+            rt_cpu.append((ex.sim_time - s0) / dcpu)
+            ik.append((ex.ik_time_s - i0) / max(ex.ik_calls - c0, 1) * 1e3)
+            ik_cpu.append((ex.ik_cpu_s - k0) / max(ex.ik_calls - c0, 1) * 1e3)
+    finally:
+        executor_module.mujoco = saved
+    steps = sim / ex.control_dt
+    physics = timed.seconds.get("physics (mj_step)", 0.0)
     return {
         "rt": sim / wall,
         "rt_cpu": sim / cpu,
+        "rt_cpu_median": statistics.median(rt_cpu),
         "ik_ms": statistics.mean(ik),
         "ik_cpu_ms": statistics.mean(ik_cpu),
+        "step_cpu_us": 1e6 * cpu / steps,
+        "physics_cpu_us": 1e6 * physics / steps,
+        "physics_share": physics / cpu,
+        "load": os.getloadavg()[0],
         "sim_s": sim,
     }
 
@@ -179,7 +202,7 @@ def step_breakdown(repeats: int) -> tuple[float, list[tuple[str, float]]]:
     timed = _Timed()
     timed.wrap(ex, "step", "control step (all)")
     timed.wrap(ex, "_command", "commands")
-    timed.wrap(ex.ik, "solve", "IK solve")
+    timed.wrap(ex.ik, "driven_velocity", "IK solve")
     timed.wrap(ex.ik.collision_limit, "rows", "collision rows")
     timed.wrap(ex.ik, "_arm_frame_residual", "frame tasks")
     timed.wrap(ex, "_observe", "observe")
@@ -323,11 +346,23 @@ def main(argv: list[str] | None = None) -> int:
         )
         rows.append(
             (
-                f"  same, sim s per CPU s of this process ({scene} scene)",
-                f"{sp['rt_cpu']:.1f}x",
+                f"  same, sim s per CPU s of this process ({scene} scene): all / median",
+                f"{sp['rt_cpu']:.1f}x / {sp['rt_cpu_median']:.1f}x",
                 "-",
                 "-",
             )
+        )
+        rows.append(
+            (
+                f"  CPU per 10 ms step, of which physics (mj_step) [us] ({scene} scene)",
+                f"{sp['step_cpu_us']:.0f}, {sp['physics_cpu_us']:.0f}"
+                f" ({100 * sp['physics_share']:.0f} %)",
+                "<= 250 (40x)" if scene == "robot" else "-",
+                ok(sp["step_cpu_us"] <= 250.0) if scene == "robot" else "-",
+            )
+        )
+        rows.append(
+            (f"  load average (1 min) at the end ({scene} scene)", f"{sp['load']:.1f}", "-", "-")
         )
         rows.append(
             (

@@ -80,6 +80,8 @@ FRAME_LM_DAMPING: float = 1e-3
 RIGID_PARTS: tuple[str, ...] = ("trellis", "bin")
 SOLVER = "daqp"
 _EYE6 = np.eye(6)
+_JOINT_STEP_W2 = JOINT_STEP_COST * JOINT_STEP_COST
+_EYE6_W2 = _EYE6 * _JOINT_STEP_W2
 #: Added to each pair's detection distance in the broad phase [m]: the box test then
 #: passes every pair it passed as ``|a - b| - (ha + hb) < d`` whatever the rounding.
 _BROADPHASE_SLACK_M = 1e-9
@@ -676,7 +678,6 @@ class DualArmIK:
             detection_distance,
         )
         self.collision_gain = float(collision_gain)
-        self._no_lower = np.full(len(self.pairs), -1e30)  # rows have no lower bound
         self.limits: list[mink.Limit] = [
             mink.ConfigurationLimit(_narrowed(model, self.arms), gain=CONFIGURATION_LIMIT_GAIN),
             mink.VelocityLimit(model, {n: joint_speed_limits[n] for n in arm_joint_names}),
@@ -884,10 +885,10 @@ class DualArmIK:
         for o, j, e in residuals:
             hess[o : o + 6, o : o + 6] += j.T @ j
             c[o : o + 6] -= e @ j
-        w2 = JOINT_STEP_COST * JOINT_STEP_COST
+        w2 = _JOINT_STEP_W2
         for arm, step in joint_steps.items():
             o = qp.offsets[arm]
-            hess[o : o + 6, o : o + 6] += _EYE6 * w2
+            hess[o : o + 6, o : o + 6] += _EYE6_W2
             c[o : o + 6] -= w2 * np.asarray(step, dtype=float)
         # Configuration limit (mink's gain) and velocity limit as simple bounds on dq,
         # then the collision rows' bounds (buffers of the driven set; daqp copies them).
