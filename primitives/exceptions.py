@@ -41,6 +41,10 @@ class InvalidPrimitiveError(HarvestBTError):
         self.issues: tuple[Issue, ...] = tuple(issues)
         super().__init__("invalid primitive: " + "; ".join(str(i) for i in self.issues))
 
+    def __reduce__(self) -> tuple[type, tuple[tuple[Issue, ...]]]:
+        """Pickle by the issues (a process pool re-raises it in the parent)."""
+        return (type(self), (self.issues,))
+
 
 class CommandFileError(HarvestBTError):
     """A command file cannot be read (exit code 2) or is not valid (exit code 1).

@@ -93,6 +93,25 @@ def test_sim_time_timeout_counts_simulated_not_wall_seconds(monkeypatch):
     assert ex.cancelled == [rt.channel.sent[0].handle]
 
 
+@pytest.mark.parametrize("pause", [True, False])
+def test_sim_timeout_does_not_count_the_arms_retraction(pause):
+    """A leaf attempt's window starts when its hand is free: retraction time is paused."""
+    home = Home(arm="right")  # 30 control steps = 0.30 s sim once the arm is free
+    root = SimTimeout(
+        "Timeout", home, duration=0.45, pause_while_retracting="right" if pause else None
+    )
+    rt, world, ex, per = fake_runtime([[]], root=root, steps_per_tick=1)
+    rt.arms.acquire("right", "earlier branch")
+    rt.arms.retract("right", "earlier branch", "earlier branch failed")  # 0.30 s home
+    for _ in range(200):
+        if rt.tick() != py_trees.common.Status.RUNNING:
+            break
+    assert rt.arms.retractions[0] == ("right", "earlier branch failed")
+    # 0.3 s retracting + 0.3 s of Home exceeds 0.45 s; paused, only Home's 0.3 s counts.
+    expected = py_trees.common.Status.SUCCESS if pause else py_trees.common.Status.FAILURE
+    assert root.status == expected, root.feedback_message
+
+
 def test_sim_timeout_passes_through_a_quick_child():
     root = SimTimeout("Timeout", Home(arm="right"), duration=5.0)
     rt, *_ = fake_runtime([[]], root=root, steps_per_tick=1)

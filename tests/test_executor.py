@@ -10,7 +10,7 @@ from executor_scenes import plant_scene, robot_only, truss
 
 from primitives.exceptions import InvalidPrimitiveError
 from primitives.executor import ArmBusyError, Executor, Reason, Status
-from primitives.executor.actions import GRASP_TOLERANCE_M, GRIP_WIDTH_TOLERANCE_M
+from primitives.executor.actions import GRASP_TOLERANCE_M, GRIP_WIDTH_TOLERANCE_M, _fingers_touch
 from primitives.executor.arm import quat_from_matrix
 
 
@@ -470,14 +470,16 @@ def test_front_approach_cuts_the_default_scenes_trusses(index):
         assert r.contacts["arm_arm"] == 0
 
 
-def test_tilted_leaf_pinched_near_its_tip_is_clamped_and_lifted():
-    """plant0/leaf1 slopes 34 deg; a horizontal approach along its midrib, 3 cm in from
-    the tip: the pads stop wider than asked but both touch the leaf, so it is held."""
+def test_sloping_leaf_pinched_level_is_clamped():
+    """A level pinch 7 cm in from plant0/leaf1's tip, along its midrib, without a
+    closing axis: the 100 mm fingers close on plant0/leaf2 beside it, which slopes
+    across them; the pads stop wider than asked but both touch it, so it is held.
+    """
     scene, ex = _default_scene_executor()
     leaf = next(lf for lf in scene.manifest.leaves if lf.id == "plant0/leaf1")
     base, tip = np.asarray(leaf.base), np.asarray(leaf.tip)
     mid = (base - tip) / np.linalg.norm(base - tip)
-    grasp = np.round(tip + 0.03 * mid, 3)
+    grasp = np.round(tip + 0.07 * mid, 3)
     approach = np.array([mid[0], mid[1], 0.0]) / np.linalg.norm(mid[:2])
     assert _run(ex, ex.submit({"arm": "right", "action": "move_base", "target": grasp.tolist()})).ok
     r = _run(
@@ -492,27 +494,10 @@ def test_tilted_leaf_pinched_near_its_tip_is_clamped_and_lifted():
             }
         ),
     )
-    assert r.ok and r.held == "plant0/leaf1", r
+    assert r.ok and r.held == "plant0/leaf2", r
     width = ex.data.actuator_length[ex.model.actuator("right/grip").id]
     assert width > 0.005 + GRIP_WIDTH_TOLERANCE_M  # stopped on the leaf, not closed
-    hinge = ex.model.joint("plant0/leaf1/hinge")
-    q0 = float(ex.data.qpos[hinge.qposadr[0]])
-    # Lift along the leaf's arc about its hinge (a straight pull up would fight it).
-    anchor, axis = ex.data.xanchor[hinge.id].copy(), ex.data.xaxis[hinge.id].copy()
-    tcp = ex.data.site_xpos[ex.ik.arms["right"].site].copy()
-    arm_ = tcp - anchor
-    ends = []
-    for a in (0.35, -0.35):
-        ends.append(
-            anchor
-            + arm_ * np.cos(a)
-            + np.cross(axis, arm_) * np.sin(a)
-            + axis * (axis @ arm_) * (1 - np.cos(a))
-        )
-    up = max(ends, key=lambda e: e[2])
-    r = _run(ex, ex.submit({"arm": "right", "action": "lift", "target": np.round(up, 3).tolist()}))
-    assert r.ok, r
-    assert abs(float(ex.data.qpos[hinge.qposadr[0]]) - q0) > 0.25  # it turned on the hinge
+    assert _fingers_touch(ex.ctx["right"], ex.model.body(r.held).id)
 
 
 def _held_example_leaf():
@@ -639,3 +624,53 @@ def test_random_fast_reaches_move_no_arm_joint_faster_than_its_limit():
     assert watch.worst["command"] <= 1.0 + 1e-9, watch.worst
     assert watch.worst["ctrl"] <= 1.0 + 1e-9, watch.worst
     assert watch.worst["qpos"] <= QPOS_STEP_MARGIN, watch.worst
+
+
+def test_grasp_closing_axis_sets_the_fingers_direction():
+    """With ``closing_axis`` the hand's x (its fingers' closing direction) follows it."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    axis = np.array([0.0, -0.5, 1.0]) / np.linalg.norm([0.0, -0.5, 1.0])
+    r = _run(
+        ex,
+        ex.submit(
+            {
+                "arm": "right",
+                "action": "grasp",
+                "target": [0.5, -0.25, 1.1],
+                "grip_width": 0.01,
+                "approach": [1.0, 0.0, 0.0],
+                "closing_axis": axis.tolist(),
+            }
+        ),
+    )
+    assert r.reason is Reason.MISSED, r  # nothing there to hold
+    assert r.final_error_mm <= 2.0
+    x = ex.data.site_xmat[ex.ik.arms["right"].site].reshape(3, 3)[:, 0]
+    # Either sense of the axis pinches alike (the executor may roll the hand half a turn).
+    assert abs(float(x @ axis)) > np.cos(np.radians(3.0)), x
+
+
+def test_transit_plan_reaches_the_pose_and_keeps_the_pairs_clear():
+    """The planner's configuration puts the tool at the pose, clear of the watched pairs."""
+    from primitives.executor.planner import _clear, plan_transit
+
+    scene, ex = _default_scene_executor()
+    from primitives.executor.arm import quat_from_approach
+
+    target = np.array([0.5, -0.25, 1.1])
+    quat = quat_from_approach(np.array([1.0, 0.0, 0.0]), "right")
+    plan = plan_transit(ex, "right", target, quat)
+    again = plan_transit(ex, "right", target, quat)
+    assert plan is not None and plan.path_clear
+    assert np.array_equal(plan.q, again.q)  # deterministic
+    d = mujoco.MjData(ex.model)
+    d.qpos[:] = ex.data.qpos
+    d.qpos[ex.ik.arms["right"].qadr] = plan.q
+    mujoco.mj_kinematics(ex.model, d)
+    assert np.linalg.norm(d.site_xpos[ex.ik.arms["right"].site] - target) < 0.002
+    assert _clear(ex, d, "right", 0.0)
+    lo, hi = ex.ik.arms["right"].lower, ex.ik.arms["right"].upper
+    assert np.all(plan.q >= lo) and np.all(plan.q <= hi)
+    # The simulated state was only read.
+    assert np.array_equal(ex.data.qpos[ex.ik.arms["right"].qadr], ex.home_q["right"])

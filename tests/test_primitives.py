@@ -304,3 +304,16 @@ def test_short_array_is_reported_once():
     assert [str(i) for i in exc.value.issues] == [
         "target: an array of 1 item is too short: expected exactly 3 numbers"
     ]
+
+
+def test_invalid_primitive_error_survives_pickling():
+    """A worker process's error reaches the parent with the same message (not split)."""
+    import pickle
+
+    from primitives.exceptions import InvalidPrimitiveError
+    from primitives.issues import Issue
+
+    err = InvalidPrimitiveError([Issue("/target", "needs 3 numbers")])
+    back = pickle.loads(pickle.dumps(err))
+    assert str(back) == str(err) == "invalid primitive: /target: needs 3 numbers"
+    assert back.issues == err.issues

@@ -30,6 +30,7 @@ from harvest_bt.faults import (  # noqa: E402
     JointStepMonitor,
     run_faulty_episode,
 )
+from primitives.executor import Reason  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "commands" / "lift_leaf_and_cut.json"
 #: Easy scenes tried, in order, for one the tree harvests without faults (the faults
@@ -145,7 +146,15 @@ def test_leaf_slips_out_of_the_hand_mid_lift():
             monitor()
             if p.action == "lift":
                 held_during_lift.append(real.holds.held_name("right"))
-        assert ex.poll(h).ok, (p.action, ex.poll(h))
+        result = ex.poll(h)
+        if p.action == "lift":
+            # Without the leaf the hand ends its lift on the arm-torso guard a few mm
+            # short (the pose was planned with the leaf's pull): calm, not a failure.
+            assert result.ok or (
+                result.reason is Reason.COLLISION and result.final_error_mm < 5.0
+            ), result
+        else:
+            assert result.ok, (p.action, result)
         if p.action == "grasp":
             assert real.holds.held_name("right") == "plant2/leaf1"
     assert held_during_lift[0] == "plant2/leaf1"

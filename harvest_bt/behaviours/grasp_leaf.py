@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from harvest_bt.approach.primitive_fields import approach_fields
 from harvest_bt.approach.strategy import STRATEGIES, ApproachChoice
 from harvest_bt.behaviours.errors import SetupError
@@ -23,6 +25,7 @@ from harvest_bt.behaviours.work_pose import (
     leaf_approach,
     leaf_lift_target,
     rounded,
+    surface_normal,
 )
 from primitives.exceptions import HarvestBTError
 
@@ -127,8 +130,16 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         hinge_source = "attachment" if hinge is not None else "assumed"
         if hinge is None:
             hinge = tuple(float(c) for c in assumed_hinge(point))
+        normal = surface_normal(obs, answer.pixel)
         if self.approach == "normal":
-            grasp["approach"] = rounded(leaf_approach(point, hinge))
+            approach = leaf_approach(point, hinge)
+            if normal is not None:
+                # Edge-on: within the leaf's plane, the fingers closing across it.
+                in_plane = approach - (approach @ normal) * normal
+                if np.linalg.norm(in_plane) > 0.5:
+                    approach = in_plane / np.linalg.norm(in_plane)
+                    grasp["closing_axis"] = rounded(normal)
+            grasp["approach"] = rounded(approach)
         else:
             try:
                 fields, self.last_approach = approach_fields(

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -143,3 +144,51 @@ def cut_approach_across(
 def rounded(v: Sequence[float], digits: int = 4) -> list[float]:
     """A JSON-ready list of floats."""
     return [round(float(c), digits) for c in v]
+
+
+#: Window half-size [px] and depth band [m] of :func:`surface_normal`.
+NORMAL_WINDOW_PX = 12
+NORMAL_DEPTH_BAND_M = 0.015
+#: Least points, and largest ratio of the smallest to the middle spread, of a plane fit.
+NORMAL_MIN_POINTS = 30
+NORMAL_MAX_FLATNESS = 0.35
+
+
+def surface_normal(obs: Any, pixel: Sequence[float]) -> np.ndarray | None:
+    """Normal of the surface seen at ``pixel`` (world frame, pointing up), from depth only.
+
+    Back-projects the depth pixels of a :data:`NORMAL_WINDOW_PX` window whose depth is
+    within :data:`NORMAL_DEPTH_BAND_M` of the centre's, and fits a plane by PCA; None
+    when too few points or the patch is not flat (a leaf's edge, a fruit).
+
+    Args:
+        obs: The frame (``depth``, ``intrinsics``, ``cam_to_world``).
+        pixel: (u, v) [px].
+    """
+    depth = getattr(obs, "depth", None)
+    if depth is None:
+        return None
+    h, w = depth.shape[:2]
+    u, v = int(round(float(pixel[0]))), int(round(float(pixel[1])))
+    if not (0 <= u < w and 0 <= v < h):
+        return None
+    r = NORMAL_WINDOW_PX
+    u0, u1, v0, v1 = max(u - r, 0), min(u + r + 1, w), max(v - r, 0), min(v + r + 1, h)
+    patch = depth[v0:v1, u0:u1].astype(float)
+    centre = depth[max(v - 1, 0) : v + 2, max(u - 1, 0) : u + 2]
+    centre = centre[centre > 0]
+    if centre.size == 0:
+        return None
+    d0 = float(np.median(centre))
+    vv, uu = np.nonzero((patch > 0) & (np.abs(patch - d0) < NORMAL_DEPTH_BAND_M))
+    if vv.size < NORMAL_MIN_POINTS:
+        return None
+    d = patch[vv, uu]
+    k = obs.intrinsics
+    cam = np.column_stack([(uu + u0 - k.cx) * d / k.fx, (vv + v0 - k.cy) * d / k.fy, d])
+    pts = cam @ np.asarray(obs.cam_to_world)[:3, :3].T
+    evals, evecs = np.linalg.eigh(np.cov((pts - pts.mean(axis=0)).T))
+    if evals[1] <= 0 or evals[0] / evals[1] > NORMAL_MAX_FLATNESS:
+        return None
+    n = evecs[:, 0]
+    return -n if n[2] < 0 else n

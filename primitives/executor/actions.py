@@ -31,6 +31,10 @@ Action = Generator[None, None, Outcome]
 
 #: A grasp holds a body only if the pinch point is this close to its surface [m].
 GRASP_TOLERANCE_M: float = 0.010
+#: ``home`` first backs the tool out along its axis by this much [m] ...
+HOME_BACK_OUT_M: float = 0.10
+#: ... when the tool is farther out than this world x [m] (in the plants).
+HOME_BACK_OUT_FROM_X_M: float = 0.35
 #: A grasp or cut whose reach ended within its gate's distance goes on to the gate when
 #: the tool is also within this angle of the asked orientation [deg].
 GATE_ORIENTATION_TOLERANCE_DEG: float = 10.0
@@ -112,6 +116,10 @@ def _target_quat(ctx: ArmContext, p: Any) -> tuple[np.ndarray, np.ndarray | None
     cut_axis = getattr(p, "cut_axis", None)
     if cut_axis is not None:
         return _across_peduncle(np.asarray(cut_axis, float), approach)
+    closing = getattr(p, "closing_axis", None)
+    if closing is not None:
+        a = np.asarray(approach if approach is not None else DEFAULT_APPROACH, dtype=float)
+        return _closing_along(np.asarray(closing, float), a), a / np.linalg.norm(a)
     if orientation is not None:
         return np.asarray(orientation, dtype=float), None
     if approach is not None:
@@ -144,6 +152,20 @@ def _across_peduncle(axis: np.ndarray, approach: Any | None) -> tuple[np.ndarray
     return quat_from_matrix(np.column_stack([x, y, z])), z
 
 
+def _closing_along(closing: np.ndarray, approach: np.ndarray) -> np.ndarray:
+    """Tool orientation with +z along ``approach`` and +x (the closing axis) along ``closing``.
+
+    ``closing`` loses its component along the approach; when nearly parallel to it the
+    executor's default roll is kept instead.
+    """
+    z = approach / np.linalg.norm(approach)
+    x = closing - (closing @ z) * z
+    if np.linalg.norm(x) < MIN_ACROSS_APPROACH:
+        return quat_from_approach(z, "right")
+    x = x / np.linalg.norm(x)
+    return quat_from_matrix(np.column_stack([x, np.cross(z, x), z]))
+
+
 def _close_tool(ctx: ArmContext, actuator: str, width: float) -> Generator[None, None, bool]:
     ctx.set_tool(actuator, width)
     ok = yield from ctx.wait(
@@ -160,7 +182,16 @@ def run_move(ctx: ArmContext, p: Any) -> Action:
 
 
 def run_home(ctx: ArmContext, p: Any) -> Action:
-    """Joint-space move to the ``home`` keyframe (the tool keeps what it holds)."""
+    """Joint-space move to the ``home`` keyframe (the tool keeps what it holds).
+
+    A tool out in the plant first backs out along its own axis by
+    :data:`HOME_BACK_OUT_M` (the way it came in), so that the joint-space sweep home
+    does not drag it through the leaf it just let go.
+    """
+    tcp, _ = ctx.tool_pose()
+    if float(tcp[0]) > HOME_BACK_OUT_FROM_X_M:
+        back = tcp - HOME_BACK_OUT_M * ctx.tool_axes()[:, 2]
+        yield from ctx.reach_to(back, ctx.command_pose()[1], p.speed, check_orientation=False)
     yield from ctx.move_joints(ctx.ex.home_q[ctx.arm], p.speed)
     err = float(np.max(np.abs(ctx.ex.data.qpos[ctx.index.qadr] - ctx.ex.home_q[ctx.arm])))
     if err > 0.01:
@@ -189,7 +220,19 @@ def run_grasp(ctx: ArmContext, p: Any) -> Action:
     ctx.set_tool(actuator, ex.tool_range(actuator)[1])
     quat, approach = _target_quat(ctx, p)
     target = ctx.world_point(p.target, p.frame)
-    status = yield from ctx.reach_to(target, quat, p.speed, approach)
+    alternatives: tuple[np.ndarray, ...] = ()
+    if getattr(p, "closing_axis", None) is not None:
+        # Two fingers closing along +x or -x pinch alike: the hand rolled half a turn.
+        w, x, y, z = quat
+        alternatives = (np.array([-z, y, -x, w]),)
+    status = yield from ctx.reach_to(
+        target,
+        quat,
+        p.speed,
+        approach,
+        transit=ctx.arm in ex.transit_planning,
+        alternatives=alternatives,
+    )
     failed = _reach_failed(status, GRASP_TOLERANCE_M)
     if failed:
         return failed

@@ -16,8 +16,11 @@ import mujoco
 import numpy as np
 
 from primitives.executor.motion import Reach, ReachStatus
+from primitives.executor.planner import TransitPlan, plan_transit, tool_path_length
 from primitives.executor.result import Reason
 from primitives.executor.trajectory import (
+    MIN_JERK_PEAK,
+    PREGRASP_DISTANCE_M,
     CartesianPlan,
     SpeedProfile,
     min_jerk,
@@ -42,6 +45,13 @@ UP_AXIS: dict[str, int] = {"right": 0, "left": 1}
 DEFAULT_APPROACH: tuple[float, float, float] = (1.0, 0.0, 0.0)
 #: Peak joint speed of joint-space moves (home) as a fraction of the limit.
 JOINT_PATH_SPEED_FRACTION: float = 0.5
+#: A grasp's pre-grasp pose farther than this [m] is reached in joint space first.
+TRANSIT_MIN_DISTANCE_M: float = 0.12
+#: Peak tool speed of such a transit as a fraction of the tool speed cap.
+TRANSIT_TOOL_SPEED_FRACTION: float = 0.8
+#: Pre-grasp distance per tool [m]: the hand's 100 mm fingers start clear of a leaf
+#: whose half-width is 70-100 mm; the cutter's jaws are short.
+TOOL_PREGRASP_DISTANCE_M: dict[str, float] = {"right": 0.14, "left": PREGRASP_DISTANCE_M}
 
 
 def quat_from_matrix(rot: np.ndarray) -> np.ndarray:
@@ -91,6 +101,8 @@ class ArmContext:
         self.reach: Reach | None = None
         self.joint_path: tuple[np.ndarray, np.ndarray, float, float] | None = None
         self.last_status: ReachStatus | None = None
+        #: The joint-space transit of the last reach through a pre-grasp pose, if any.
+        self.last_transit: TransitPlan | None = None
         self.progress_target: np.ndarray | None = None
         self.progress_quat: np.ndarray | None = None
 
@@ -143,14 +155,46 @@ class ArmContext:
         speed: float = 1.0,
         approach: np.ndarray | None = None,
         check_orientation: bool = True,
+        transit: bool = False,
+        alternatives: tuple[np.ndarray, ...] = (),
     ) -> Generator[None, None, ReachStatus]:
         """Reach a pose (through a pre-grasp pose when ``approach`` is given).
 
+        With ``transit``, a pre-grasp pose farther than :data:`TRANSIT_MIN_DISTANCE_M`
+        is reached first in joint space, to a configuration planned there by
+        :func:`~primitives.executor.planner.plan_transit` (when it finds one); the
+        orientations in ``alternatives`` (equivalent ones, e.g. a symmetric hand rolled
+        half a turn) are tried after ``quat`` and the first one planned is used.
         Yields once per control period; returns the final :class:`ReachStatus`.
         """
         p0, q0 = self.command_pose()
         profile = self.ex.speed_profile(self.arm, speed)
-        plan = plan_reach(p0, q0, position, quat, profile, approach)
+        self.last_transit = None
+        if approach is not None and transit:
+            a = np.asarray(approach, dtype=float)
+            a = a / np.linalg.norm(a)
+            pre = np.asarray(position, dtype=float) - TOOL_PREGRASP_DISTANCE_M[self.arm] * a
+            if float(np.linalg.norm(pre - p0)) > TRANSIT_MIN_DISTANCE_M:
+                plan_t = None
+                for candidate in (quat, *alternatives):
+                    plan_t = plan_transit(self.ex, self.arm, pre, candidate, position)
+                    if plan_t is not None:
+                        quat = candidate
+                        break
+                self.last_transit = plan_t
+                if plan_t is not None:
+                    cap = profile.cap * TRANSIT_TOOL_SPEED_FRACTION
+                    for q_goal in (plan_t.via, plan_t.q):
+                        if q_goal is None:
+                            continue
+                        length = tool_path_length(self.ex, self.arm, q_goal)
+                        yield from self.move_joints(
+                            q_goal, speed, min_duration=MIN_JERK_PEAK * length / cap
+                        )
+                    p0, q0 = self.command_pose()
+        plan = plan_reach(
+            p0, q0, position, quat, profile, approach, TOOL_PREGRASP_DISTANCE_M[self.arm]
+        )
         return (yield from self.follow(plan, check_orientation))
 
     def follow(
@@ -168,13 +212,18 @@ class ArmContext:
                 self.reach = None
                 return status
 
-    def move_joints(self, q_goal: np.ndarray, speed: float = 1.0) -> Step:
-        """Joint-space minimum-jerk move of the arm joints to ``q_goal`` [rad]."""
+    def move_joints(
+        self, q_goal: np.ndarray, speed: float = 1.0, min_duration: float = 0.3
+    ) -> Step:
+        """Joint-space minimum-jerk move of the arm joints to ``q_goal`` [rad].
+
+        Lasts at least ``min_duration`` [s] (a caller bounding the tool speed).
+        """
         q0 = self.ex.q_cmd[self.arm].copy()
         limits = self.ex.joint_speed_limit(self.arm)
         peak = JOINT_PATH_SPEED_FRACTION * limits * speed
         duration = float(np.max(1.875 * np.abs(q_goal - q0) / peak))
-        duration = max(duration, 0.3)
+        duration = max(duration, 0.3, float(min_duration))
         self.joint_path = (q0, np.asarray(q_goal, float), self.now, duration)
         while self.now < self.joint_path[2] + duration:
             yield

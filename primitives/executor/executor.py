@@ -154,6 +154,22 @@ class Executor:
         self.v_cmd = {a: np.zeros(6) for a in ARMS}
         self.ctx = {a: ArmContext(self, a) for a in ARMS}
         self._fk = mujoco.MjData(model)
+        #: Scratch state and per-arm geom sets of the transit planner (planner.py).
+        self.planner_data = mujoco.MjData(model)
+        self.planner_geoms = {a: frozenset(self.ik.arms[a].geoms) for a in ARMS}
+        self.planner_arm_geoms = {a: np.array(self.ik.arms[a].geoms, dtype=int) for a in ARMS}
+        #: Fruit and rachis geoms (bodies ``plant*/truss*``): kept off a transit's path.
+        self.planner_soft_geoms = np.array(
+            [
+                g
+                for g in range(model.ngeom)
+                if model.geom_contype[g] or model.geom_conaffinity[g]
+                if "/truss" in (model.body(model.geom_bodyid[g]).name or "")
+            ],
+            dtype=int,
+        )
+        #: Arms whose grasps reach a far pre-grasp pose in joint space first.
+        self.transit_planning: set[str] = {"right"}
         self._act_ids: dict[str, int] = {}
         self.shoulder_body = {a: model.body(f"{a}/shoulder_link").id for a in ARMS}
         self.arm_reach = {a: _arm_reach(model, a) for a in ARMS}

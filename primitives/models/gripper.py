@@ -31,6 +31,9 @@ class Grasp(PrimitiveBase):
             range in the robot profile).
         force: Optional grip force limit [N], in (0, 40].
         approach: Optional approach direction (normalised).
+        closing_axis: Optional direction the tool closes along (the tool frame's x),
+            e.g. the normal of a leaf pinched edge-on (normalised); made perpendicular
+            to the approach.
     """
 
     action: Literal["grasp"] = Field(description="Close the tool on something at 'target'.")
@@ -46,6 +49,13 @@ class Grasp(PrimitiveBase):
     )
     approach: Annotated[Approach | None, NotNull] = Field(
         default=None, description=APPROACH_DESCRIPTION
+    )
+    closing_axis: Annotated[Approach | None, NotNull] = Field(
+        default=None,
+        description="Direction [x, y, z] the tool's fingers close along (the tool frame's "
+        "+x), e.g. the normal of a leaf pinched edge-on; any nonzero vector, normalised "
+        "[1], with its component along the approach removed. Default: the executor's "
+        "(the right hand closes vertically).",
     )
 
 

@@ -76,7 +76,7 @@
           <geom contype="0" conaffinity="0" group="2" rgba="0.25 0.25 0.28 1" density="0"/>
         </default>
         <default class="right/hand_collision">
-          <geom group="3" friction="1.2 0.02 0.001" solref="0.004" solimp="0.95 0.99" density="0"/>
+          <geom group="3" friction="0.3" solref="0.004" solimp="0.95 0.99" density="0"/>
         </default>
       </default>
     </default>
@@ -254,18 +254,18 @@
                             <geom class="right/hand_visual" size="0.035 0.01" pos="0 0 0.01" type="cylinder"/>
                             <geom class="right/hand_visual" size="0.04 0.02 0.01" pos="0 0 0.03" type="box"/>
                             <geom class="right/hand_collision" size="0.04 0.02 0.01" pos="0 0 0.03" type="box"/>
-                            <site name="right/tcp" size="0.004" pos="0 0 0.082" group="4" rgba="1 0 0 1"/>
+                            <site name="right/tcp" size="0.004" pos="0 0 0.132" group="4" rgba="1 0 0 1"/>
                             <body name="right/finger_a_link" pos="0 0 0.04" gravcomp="1">
                               <inertial pos="0.006 0 0.025" mass="0.03" diaginertia="1e-05 1e-05 1e-05"/>
                               <joint name="right/finger_a" axis="1 0 0"/>
-                              <geom class="right/hand_visual" size="0.006 0.012 0.025" pos="0.006 0 0.025" type="box" rgba="0.8 0.55 0.1 1"/>
-                              <geom class="right/hand_collision" size="0.006 0.012 0.025" pos="0.006 0 0.025" type="box"/>
+                              <geom class="right/hand_visual" size="0.004 0.012 0.05" pos="0.004 0 0.05" type="box" rgba="0.8 0.55 0.1 1"/>
+                              <geom class="right/hand_collision" size="0.004 0.012 0.05" pos="0.004 0 0.05" type="box"/>
                             </body>
                             <body name="right/finger_b_link" pos="0 0 0.04" gravcomp="1">
                               <inertial pos="-0.006 0 0.025" mass="0.03" diaginertia="1e-05 1e-05 1e-05"/>
                               <joint name="right/finger_b" axis="-1 0 0"/>
-                              <geom class="right/hand_visual" size="0.006 0.012 0.025" pos="-0.006 0 0.025" type="box" rgba="0.8 0.55 0.1 1"/>
-                              <geom class="right/hand_collision" size="0.006 0.012 0.025" pos="-0.006 0 0.025" type="box"/>
+                              <geom class="right/hand_visual" size="0.004 0.012 0.05" pos="-0.004 0 0.05" type="box" rgba="0.8 0.55 0.1 1"/>
+                              <geom class="right/hand_collision" size="0.004 0.012 0.05" pos="-0.004 0 0.05" type="box"/>
                             </body>
                           </body>
                         </frame>

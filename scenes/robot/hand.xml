@@ -21,7 +21,7 @@
         <geom contype="0" conaffinity="0" group="2" density="0" rgba="0.25 0.25 0.28 1"/>
       </default>
       <default class="hand_collision">
-        <geom contype="1" conaffinity="1" group="3" density="0" friction="1.2 0.02 0.001"
+        <geom contype="1" conaffinity="1" group="3" density="0" friction="0.3 0.005 0.0001"
           solref="0.004 1" solimp="0.95 0.99 0.001"/>
       </default>
     </default>
@@ -36,16 +36,16 @@
       <body name="finger_a_link" pos="0 0 0.04" gravcomp="1">
         <inertial mass="0.03" pos="0.006 0 0.025" diaginertia="1e-5 1e-5 1e-5"/>
         <joint name="finger_a" axis="1 0 0"/>
-        <geom class="hand_visual" type="box" size="0.006 0.012 0.025" pos="0.006 0 0.025" rgba="0.8 0.55 0.1 1"/>
-        <geom class="hand_collision" type="box" size="0.006 0.012 0.025" pos="0.006 0 0.025"/>
+        <geom class="hand_visual" type="box" size="0.004 0.012 0.05" pos="0.004 0 0.05" rgba="0.8 0.55 0.1 1"/>
+        <geom class="hand_collision" type="box" size="0.004 0.012 0.05" pos="0.004 0 0.05"/>
       </body>
       <body name="finger_b_link" pos="0 0 0.04" gravcomp="1">
         <inertial mass="0.03" pos="-0.006 0 0.025" diaginertia="1e-5 1e-5 1e-5"/>
         <joint name="finger_b" axis="-1 0 0"/>
-        <geom class="hand_visual" type="box" size="0.006 0.012 0.025" pos="-0.006 0 0.025" rgba="0.8 0.55 0.1 1"/>
-        <geom class="hand_collision" type="box" size="0.006 0.012 0.025" pos="-0.006 0 0.025"/>
+        <geom class="hand_visual" type="box" size="0.004 0.012 0.05" pos="-0.004 0 0.05" rgba="0.8 0.55 0.1 1"/>
+        <geom class="hand_collision" type="box" size="0.004 0.012 0.05" pos="-0.004 0 0.05"/>
       </body>
-      <site name="tcp" pos="0 0 0.082" size="0.004" rgba="1 0 0 1" group="4"/>
+      <site name="tcp" pos="0 0 0.132" size="0.004" rgba="1 0 0 1" group="4"/>
     </body>
   </worldbody>
 

@@ -1,0 +1,45 @@
+"""Work-pose helpers of the tree: the leaf's plane from the depth image."""
+
+import numpy as np
+
+from harvest_bt.behaviours.work_pose import surface_normal
+from harvest_bt.perception.observation import Intrinsics, Observation
+
+K = Intrinsics(fx=460.0, fy=460.0, cx=320.0, cy=240.0, width=640, height=480)
+
+
+def _plane_frame(normal_cam: np.ndarray, depth0: float = 0.6, noise: float = 0.0) -> Observation:
+    """A depth image of the plane through (0, 0, depth0) [camera frame] with that normal."""
+    n = normal_cam / np.linalg.norm(normal_cam)
+    v, u = np.mgrid[0:480, 0:640].astype(float)
+    rays = np.stack([(u - K.cx) / K.fx, (v - K.cy) / K.fy, np.ones_like(u)], axis=-1)
+    depth = (n[2] * depth0) / (rays @ n)  # ray * t on the plane: n . (t ray) = n . p0
+    depth += np.random.default_rng(0).normal(0.0, noise, depth.shape)
+    # Camera looking along world +x, image down = world -z (a head camera, level).
+    cam_to_world = np.eye(4)
+    cam_to_world[:3, :3] = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    return Observation(
+        rgb=np.zeros((480, 640, 3), np.uint8),
+        depth=depth.astype(np.float32),
+        intrinsics=K,
+        cam_to_world=cam_to_world,
+    )
+
+
+def test_surface_normal_recovers_a_tilted_plane_under_sensor_noise():
+    normal_cam = np.array([0.2, -0.9, -0.4])  # faces the camera, tilted up and sideways
+    obs = _plane_frame(normal_cam, noise=0.0015)
+    n = surface_normal(obs, (330.0, 250.0))
+    truth = obs.cam_to_world[:3, :3] @ (normal_cam / np.linalg.norm(normal_cam))
+    truth = truth if truth[2] > 0 else -truth
+    assert n is not None and n[2] > 0  # oriented up
+    assert np.degrees(np.arccos(min(1.0, float(n @ truth)))) < 4.0
+
+
+def test_surface_normal_refuses_without_depth_or_off_the_image():
+    obs = _plane_frame(np.array([0.0, -1.0, -1.0]))
+    assert surface_normal(obs, (-5.0, 10.0)) is None
+    empty = Observation(
+        rgb=obs.rgb, depth=np.zeros_like(obs.depth), intrinsics=K, cam_to_world=obs.cam_to_world
+    )
+    assert surface_normal(empty, (320.0, 240.0)) is None
