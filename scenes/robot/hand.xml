@@ -7,9 +7,12 @@
   Actuator "grip": position actuator on the tendon "grip_width" = finger_a + finger_b,
   so ctrl is the opening width between the pads in [m], 0 .. 0.08; pinch force <= 20 N.
   Site "tcp": the pinch point between the finger pads, 8 mm in from the fingertips
-  (fingers 50 mm long, ending at z = 0.09; the palm's front at z = 0.04 leaves a
-  42 mm deep mouth for the leaf), +z the approach direction. The palm is
-  kept small so that the hand can pinch a leaf a few cm from the stem.
+  (fingers 100 mm long and 8 mm thick, ending at z = 0.14; the palm's front at z = 0.04
+  leaves a 92 mm deep mouth: a compound leaf reaches 70-100 mm either side of its midrib,
+  so a hand coming in edge-on must take half a leaf before the pads meet the midrib),
+  +z the approach direction. The palm is kept small so that the hand can pinch a leaf
+  a few cm from the stem. Pads friction 0.3: they slide along a leaflet instead of
+  dragging it (the hold itself is a weld once the grasp gate passes).
 -->
 <mujoco model="hand">
   <compiler angle="radian" autolimits="true"/>
