@@ -75,6 +75,7 @@ class _Frame:
     crops: dict[Box, _Crop] = field(default_factory=dict)
     half_hsv: NDArray[np.uint8] | None = None
     stems: list[Stem] | None = None
+    axes: dict[Box, tuple[float, float, float] | None] = field(default_factory=dict)
 
 
 @dataclass
@@ -316,6 +317,7 @@ class ColorPerceiver:
                 g.centroid[0], g.centroid[1], g.depth + self.config.fruit_radius_m
             )
             refs.append(TrussRef(f"truss{k}", g.box, tuple(float(x) for x in p)))
+            f.axes[g.box] = g.axis
         ev = {
             "perceiver": self.name,
             "red_px": int(red.sum()) * 4,
@@ -417,7 +419,9 @@ class ColorPerceiver:
         roi = self._roi(crop)
         s = px_per_m(obs, g.depth)
         stem_u = self._stem_u(roi, g, s)
-        cut = self._estimate_cut(obs, g, crop, np.asarray(truss.position, float))
+        cut = self._estimate_cut(
+            obs, g, crop, np.asarray(truss.position, float), f.axes.get(truss.box)
+        )
         ref_depth = g.depth
         if cut.source == "peduncle_kink":
             # The peduncle's bend was seen: the region is centred on the estimate, and
@@ -606,12 +610,15 @@ class ColorPerceiver:
         roi: _Roi,
         g: Group,
         centre: NDArray[np.float64] | None = None,
+        axis: tuple[float, float, float] | None = None,
     ) -> NDArray[np.bool_] | None:
         """The truss's peduncle/rachis strand (a component of peduncle-coloured pixels).
 
         With ``centre`` (the truss's world position from find_trusses), strands that
         pass no nearer than ``strand_reach_m`` to it in 3D are a neighbour's (crossing
-        the truss's box in the image at another depth), unless no strand is near.
+        the truss's box in the image at another depth), unless no strand is near;
+        with ``axis`` (the line its fruit lie along), so are strands running more than
+        ``strand_axis_angle`` across it (a neighbour's rachis crossing it).
         """
         c = self.config
         # Near the fruit's depth (the peduncle sits above the fruit, so a little nearer
@@ -642,7 +649,7 @@ class ColorPerceiver:
         if centre is not None:
             # The best-ranked strand near the truss in 3D (checked in rank order).
             for _, b in ranked:
-                if self._near_strand(obs, roi, labels, b, centre):
+                if self._near_strand(obs, roi, labels, b, centre, axis):
                     best = b
                     break
         if best is None:
@@ -656,8 +663,13 @@ class ColorPerceiver:
         labels: NDArray[np.int32],
         b: Any,
         centre: NDArray[np.float64],
+        axis: tuple[float, float, float] | None = None,
     ) -> bool:
-        """Whether a strand piece is elongated and passes within ``strand_reach_m``."""
+        """Whether a strand piece could be the truss's own.
+
+        It must be elongated, pass within ``strand_reach_m`` of ``centre`` and, when
+        long enough to tell, run along ``axis``.
+        """
         c = self.config
         sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
         bv, bu = np.nonzero(labels[sub] == b.label)
@@ -669,7 +681,13 @@ class ColorPerceiver:
             return False  # compact: a calyx, not a strand
         z = roi.depth[bv, bu].astype(float) + c.peduncle_radius_m
         pts = world_points(obs, q[:, 0] + roi.box[0], q[:, 1] + roi.box[1], z)
-        return float(np.linalg.norm(pts - centre, axis=1).min()) < c.strand_reach_m
+        if float(np.linalg.norm(pts - centre, axis=1).min()) >= c.strand_reach_m:
+            return False
+        if axis is not None and len(pts) >= 10:
+            _, sv3, vt3 = np.linalg.svd(pts - pts.mean(0), full_matrices=False)
+            if 4.0 * sv3[0] / np.sqrt(len(pts)) >= 0.04:  # long enough to have a direction
+                return abs(float(vt3[0] @ np.asarray(axis))) >= np.cos(c.strand_axis_angle)
+        return True
 
     def _chain_up(
         self,
@@ -778,14 +796,19 @@ class ColorPerceiver:
         return xy, "image"
 
     def _estimate_cut(
-        self, obs: Observation, g: Group, crop: _Crop, centre: NDArray[np.float64] | None = None
+        self,
+        obs: Observation,
+        g: Group,
+        crop: _Crop,
+        centre: NDArray[np.float64] | None = None,
+        axis: tuple[float, float, float] | None = None,
     ) -> _Cut:
         """The cut point of a located truss (cached on the crop; see :meth:`cut_point`)."""
         if crop.cut is not None:
             return crop.cut
         c = self.config
         roi = self._roi(crop)
-        strand = self._strand(obs, roi, g, centre)
+        strand = self._strand(obs, roi, g, centre, axis)
         ev: dict[str, Any] = {
             "perceiver": self.name,
             "truss_box": g.box,
@@ -869,7 +892,9 @@ class ColorPerceiver:
         t0 = time.perf_counter()
         f = self._frame(obs)
         g, crop = self._locate(f, truss, "cut_point")
-        cut = self._estimate_cut(obs, g, crop, np.asarray(truss.position, float))
+        cut = self._estimate_cut(
+            obs, g, crop, np.asarray(truss.position, float), f.axes.get(truss.box)
+        )
         return CutPointAnswer(
             pixel=cut.pixel,
             point=tuple(float(x) for x in cut.point),

@@ -75,6 +75,8 @@ class ColorConfig:
         strand_reach_m: A truss's own strand passes this near its world position
             (fruit centroid) in [m]; a neighbour's crossing its box in the image
             passes farther.
+        strand_axis_angle: ... and runs within this of the line its fruit lie along
+            (a neighbour's rachis crossing it runs across) in [rad].
         strand_gap_m: Strand pieces above a truss's strand and this close to it (in
             the image, scaled by depth) continue it across a leaf in front in [m].
         strand_gap_depth_m: ... when their depth is within this of the strand top's
@@ -147,6 +149,7 @@ class ColorConfig:
     strand_extension_m: float = 0.02
     strand_gap_m: float = 0.03
     strand_reach_m: float = 0.06
+    strand_axis_angle: float = 0.6
     strand_gap_depth_m: float = 0.04
     strand_gap_angle: float = 0.8
     rachis_min_m: float = 0.07

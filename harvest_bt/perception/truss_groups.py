@@ -27,13 +27,30 @@ Box = tuple[int, int, int, int]
 
 @dataclass(frozen=True)
 class Group:
-    """A truss as found in the image: box, red pixel count, depth, centroid, parts."""
+    """A truss as found in the image: box, red pixel count, depth, centroid, parts.
+
+    ``axis`` is the world direction its fruit centres line up along (its rachis,
+    pointing down), when three fruit or more span at least 4 cm; else None.
+    """
 
     box: Box
     pixels: int
     depth: float
     centroid: tuple[float, float]
     blobs: int
+    axis: tuple[float, float, float] | None = None
+
+
+def fruit_axis(pts: NDArray[np.float64]) -> tuple[float, float, float] | None:
+    """Downward principal direction of fruit centres (n, 3) [m], or None if too few."""
+    if len(pts) < 3:
+        return None
+    ctr = pts.mean(0)
+    _, sv, vt = np.linalg.svd(pts - ctr, full_matrices=False)
+    if 4.0 * sv[0] / np.sqrt(len(pts)) < 0.04:
+        return None
+    d = vt[0] if vt[0][2] <= 0 else -vt[0]
+    return (float(d[0]), float(d[1]), float(d[2]))
 
 
 def union(a: Box, b: Box) -> Box:
@@ -303,7 +320,8 @@ def fruit_groups(
             else:
                 pixel_truss.setdefault(-1 - bi, []).append((mask, b.box))
     groups = []
-    for parts in pixel_truss.values():
+    cc = np.asarray(centres).reshape(-1, 3)
+    for tid, parts in pixel_truss.items():
         us, vs, ds = [], [], []
         for mask, box in parts:
             vv, uu = np.nonzero(mask)
@@ -327,6 +345,7 @@ def fruit_groups(
                 median(dd),
                 (float(uu.mean()) * scale + ou, float(vv.mean()) * scale + ov),
                 len(parts),
+                fruit_axis(cc[[i for i in range(n) if truss_of_fruit[i] == tid]]),
             )
         )
     groups.sort(key=lambda g: g.centroid[0])
