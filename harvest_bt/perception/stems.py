@@ -144,8 +144,18 @@ def _circle_centre(
         if it == 0:
             keep = np.abs(res) <= 3.0 * max(float(np.median(np.abs(res))), 1e-4)
         j = -d[keep] / n[keep, None]
-        jtj = j.T @ j + np.eye(2) * 1e-9
-        step = np.linalg.solve(jtj, -j.T @ res[keep])
+        r = res[keep]
+        # 2x2 normal equations solved in closed form (np.linalg.solve costs more here).
+        sxx, sxy, syy = (
+            float(j[:, 0] @ j[:, 0]) + 1e-9,
+            float(j[:, 0] @ j[:, 1]),
+            float(j[:, 1] @ j[:, 1]) + 1e-9,
+        )
+        gx, gy = -float(j[:, 0] @ r), -float(j[:, 1] @ r)
+        det = sxx * syy - sxy * sxy
+        if det <= 0:
+            break
+        step = ((syy * gx - sxy * gy) / det, (sxx * gy - sxy * gx) / det)
         a += step
         if float(np.hypot(*step)) < 1e-5:
             break
