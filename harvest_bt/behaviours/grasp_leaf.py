@@ -36,6 +36,19 @@ DEFAULT_LIFT_OFFSET = (-0.06, 0.0, 0.12)
 DEFAULT_LEAF_GRIP_WIDTH = 0.005
 
 
+#: Turn of the approach within the leaf's plane per consecutive failed attempt [rad].
+RETRY_TURNS_RAD = (0.0, 0.5, -0.5, 1.0)
+
+
+def _turn_about(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
+    """``v`` turned by ``angle`` [rad] about the unit ``axis`` (Rodrigues)."""
+    return (
+        v * np.cos(angle)
+        + np.cross(axis, v) * np.sin(angle)
+        + axis * float(axis @ v) * (1.0 - np.cos(angle))
+    )
+
+
 def hinge_estimate(obs: Any, answer: Any) -> tuple[float, float, float] | None:
     """The leaf's hinge from the answer's ``attachment`` pixel and the frame's depth.
 
@@ -134,10 +147,13 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         if self.approach == "normal":
             approach = leaf_approach(point, hinge)
             if normal is not None:
-                # Edge-on: within the leaf's plane, the fingers closing across it.
+                # Edge-on: within the leaf's plane, the fingers closing across it; a
+                # retry after failed attempts turns the approach within that plane
+                # (the same grasp again would fail the same way).
                 in_plane = approach - (approach @ normal) * normal
                 if np.linalg.norm(in_plane) > 0.5:
-                    approach = in_plane / np.linalg.norm(in_plane)
+                    turn = RETRY_TURNS_RAD[int(self.bb.failed_attempts) % len(RETRY_TURNS_RAD)]
+                    approach = _turn_about(in_plane / np.linalg.norm(in_plane), normal, turn)
                     grasp["closing_axis"] = rounded(normal)
             grasp["approach"] = rounded(approach)
         else:

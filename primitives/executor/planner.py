@@ -37,6 +37,8 @@ PLAN_POSITION_TOLERANCE_M: float = 0.002
 PLAN_ORIENTATION_TOLERANCE_DEG: float = 2.0
 #: A watched pair must keep this much more than its minimum distance at the plan [m].
 PLAN_CLEARANCE_M: float = 0.003
+#: A plan keeps every arm joint this far inside its range [rad].
+PLAN_LIMIT_CLEARANCE_RAD: float = 0.15
 #: Sub-targets and IK iterations per sub-target of the offline straight approach.
 APPROACH_SAMPLES: int = 4
 APPROACH_ITERATIONS: int = 15
@@ -91,6 +93,18 @@ def _clear(ex: Executor, data: mujoco.MjData, arm: str, margin: float) -> bool:
             if mujoco.mj_geomDistance(ex.model, data, a, b, dmin + margin, fromto) < dmin + margin:
                 return False
     return True
+
+
+def _near_limit(idx: object, q: np.ndarray) -> bool:
+    """Whether an arm joint of ``q`` is within :data:`PLAN_LIMIT_CLEARANCE_RAD` of its limit.
+
+    Such a plan leaves no room for the servos' overshoot or a contact's push (measured:
+    wrist_1 planned 0.05 rad inside pi ended 0.017 rad past it).
+    """
+    lo, hi = idx.lower, idx.upper  # type: ignore[attr-defined]
+    return bool(
+        np.any(q < lo + PLAN_LIMIT_CLEARANCE_RAD) or np.any(q > hi - PLAN_LIMIT_CLEARANCE_RAD)
+    )
 
 
 def _converge(
@@ -185,7 +199,7 @@ def plan_transit(
         err, ang = _pose_error(ex, arm, q, target, quat)
         if err > PLAN_POSITION_TOLERANCE_M or ang > PLAN_ORIENTATION_TOLERANCE_DEG:
             continue
-        if not _clear(ex, scratch, arm, PLAN_CLEARANCE_M):
+        if not _clear(ex, scratch, arm, PLAN_CLEARANCE_M) or _near_limit(idx, q[qa]):
             continue
         if approach_to is not None:
             # The straight approach from here must converge too (no wrist flip, no
@@ -200,6 +214,7 @@ def plan_transit(
                 err > PLAN_POSITION_TOLERANCE_M
                 or ang > PLAN_ORIENTATION_TOLERANCE_DEG
                 or moved > APPROACH_MAX_JOINT_TRAVEL_RAD
+                or _near_limit(idx, qf[qa])
             ):
                 continue
         path_clear = _path_clear(ex, arm, base_q, q_now, q[qa])
