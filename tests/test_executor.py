@@ -658,7 +658,7 @@ def test_transit_plan_reaches_the_pose_and_keeps_the_pairs_clear():
     scene, ex = _default_scene_executor()
     from primitives.executor.arm import quat_from_approach
 
-    target = np.array([0.5, -0.25, 1.1])
+    target = np.array([0.45, -0.3, 1.0])
     quat = quat_from_approach(np.array([1.0, 0.0, 0.0]), "right")
     plan = plan_transit(ex, "right", target, quat)
     again = plan_transit(ex, "right", target, quat)
