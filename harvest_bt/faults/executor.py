@@ -5,7 +5,10 @@ the faults of a :class:`~harvest_bt.faults.plan.FaultPlan`, acting only through 
 executor's own API:
 
 - ``leaf_slip``: ``delay_s`` into a ``lift`` of the right hand that holds a leaf, the
-  hold is switched off (``holds.detach``): the leaf falls back, the lift goes on;
+  hold is switched off (``holds.detach``) and the fingers' grip loosens by
+  :data:`SLIP_LOOSEN_M` (``set_tool``): the leaf slides out of the pads and springs
+  back on its hinge, the lift goes on with the empty hand. (With the hold switched
+  off alone, the closed pads kept the leaf pinched by friction: no slip at all.)
 - ``truss_slip``: ``delay_s`` into a ``place`` of the left claws that hold a truss,
   the hold is switched off on the way to the bin: the truss falls;
 - ``ik_unreachable``: ``delay_s`` into a reach, the primitive is cancelled (the arm
@@ -29,6 +32,11 @@ from harvest_bt.faults.errors import InjectedFaultError
 from harvest_bt.faults.plan import FaultPlan, FaultState
 
 _MID_MOTION = ("leaf_slip", "truss_slip", "ik_unreachable")
+
+#: How far the hand's fingers open when a leaf slips out of them [m].
+SLIP_LOOSEN_M = 0.03
+#: The tool actuator of each arm (as the executor names them).
+_GRIP = {"right": "right/grip", "left": "left/claw"}
 
 
 @dataclass
@@ -128,6 +136,10 @@ class FaultyExecutor:
             name = self.inner.holds.held_name(live.arm)
             self.inner.holds.detach(live.arm)
             self.inner.contacts.set_ignored(live.arm, [])
+            if kind == "leaf_slip":
+                grip = _GRIP[live.arm]
+                adr = self.inner.actuator_id(grip)
+                self.inner.set_tool(grip, float(self.inner.data.ctrl[adr]) + SLIP_LOOSEN_M)
             self.state.record(i, now, site, f"{name} slipped out of the {live.arm} tool")
         elif kind == "ik_unreachable":
             detail = "injected fault: the target became unreachable mid-motion"

@@ -116,7 +116,12 @@ class FaultyWorld:
 
 
 def run_faulty_episode(
-    world: Any, config: Any, plan: FaultPlan, recorder: Any = None, on_tick: Any = None
+    world: Any,
+    config: Any,
+    plan: FaultPlan,
+    recorder: Any = None,
+    on_tick: Any = None,
+    wrap: Any = None,
 ) -> Any:
     """Run an episode with the plan's faults; the report says what was injected.
 
@@ -126,6 +131,8 @@ def run_faulty_episode(
         plan: The fault plan.
         recorder: Rerun recorder, or None.
         on_tick: Called after every tick with the runtime.
+        wrap: Called with the faulty world; the episode runs on what it returns (e.g.
+            :class:`harvest_bt.faults.joint_speed.WatchedWorld`, to watch every joint).
 
     Returns:
         The :class:`harvest_bt.episode.EpisodeResult`, its report with the keys above.
@@ -135,7 +142,8 @@ def run_faulty_episode(
 
     faulty = FaultyWorld(world, plan)
     try:
-        result = run_episode(faulty, config, recorder=recorder, on_tick=on_tick)
+        run_on = faulty if wrap is None else wrap(faulty)
+        result = run_episode(run_on, config, recorder=recorder, on_tick=on_tick)
     finally:
         faulty.close()
     monitor = faulty.executor.monitor

@@ -1,0 +1,325 @@
+"""Joint-speed watch over whole episodes: every arm joint, every control period.
+
+:class:`JointSpeedWatch` wraps an executor (the real one, or a
+:class:`~harvest_bt.faults.executor.FaultyExecutor`) and after each ``step()``
+measures the change of every arm joint's qpos over that period as a ratio to the
+joint's speed limit times the control period. A ratio above ``margin`` (1.15 by
+default, the measured-joint margin of the executor's own tests) is a
+:class:`Violation`: it records the time, the joint, the primitive each arm ran, and
+the bodies the arms touched in the periods just before (what pushed the joint).
+
+Run it as a script to measure episodes (a repro of every violation it finds)::
+
+    python -m harvest_bt.faults.joint_speed --demo                # mixed 0, colour
+    python -m harvest_bt.faults.joint_speed --seeds 0-7           # oracle moderate
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+#: Measured joints may overshoot their commanded speed a little (servo dynamics) [1].
+QPOS_STEP_MARGIN = 1.15
+#: A joint this far behind its command is noted (an onset of lag) [rad].
+LAG_WATCH_RAD = 0.1
+#: Control periods of contact history a violation keeps [1].
+CONTACT_HISTORY = 10
+
+ARMS = ("left", "right")
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One arm joint moving faster than its limit over one control period.
+
+    Attributes:
+        sim_time: Simulated time at the end of the period [s].
+        joint: Joint name (``left/wrist_1``).
+        step_rad: Its qpos change over the period [rad].
+        ratio: ``step_rad`` over the limit times the period [1].
+        lag_rad: Command minus measured position before the period [rad] (how far
+            the servo had fallen behind its command).
+        primitives: ``arm action`` of every primitive running in the period.
+        contacts: Bodies in contact with an arm over the last periods, as
+            ``arm part <-> other body`` strings, most frequent first.
+        leaf_hinges: Leaf hinges at (within 0.02 rad of) their range, ``name=q``.
+    """
+
+    sim_time: float
+    joint: str
+    step_rad: float
+    ratio: float
+    lag_rad: float
+    primitives: tuple[str, ...]
+    contacts: tuple[str, ...]
+    leaf_hinges: tuple[str, ...]
+
+    def line(self) -> str:
+        """One-line description."""
+        return (
+            f"t={self.sim_time:.2f} s {self.joint}: {self.step_rad:.3f} rad in one period "
+            f"({self.ratio:.2f}x its limit; lag {self.lag_rad:+.3f} rad) during "
+            f"{list(self.primitives)}; contacts {list(self.contacts)}; "
+            f"leaf hinges at a limit {list(self.leaf_hinges)}"
+        )
+
+
+def _name(model: mujoco.MjModel, obj: Any, i: int) -> str:
+    return mujoco.mj_id2name(model, obj, i) or f"#{i}"
+
+
+class JointSpeedWatch:
+    """Wraps an executor; measures each arm joint's speed every control period.
+
+    Args:
+        executor: The executor the tree drives (``step`` is watched).
+        margin: Ratio to the speed limit above which a step is a violation [1].
+
+    Attributes:
+        history: Per period ``(sim_time [s], running primitives, body the right hand
+            holds or None)``.
+        violations: Every :class:`Violation`, in order.
+        lag_onsets: ``(sim_time, joint, lag)`` when a joint first falls more than
+            :data:`LAG_WATCH_RAD` behind its command after being within it.
+    """
+
+    def __init__(self, executor: Any, margin: float = QPOS_STEP_MARGIN) -> None:
+        self.wrapped = executor
+        real = executor
+        while hasattr(real, "inner"):
+            real = real.inner
+        self.real = real
+        self.model, self.data = real.model, real.data
+        self.margin = float(margin)
+        self.qadr = np.concatenate([real.ik.arms[a].qadr for a in ARMS])
+        self.per_period = (
+            np.concatenate([real.joint_speed_limit(a) for a in ARMS]) * real.control_dt
+        )
+        by_qadr = {int(self.model.jnt_qposadr[j]): j for j in range(self.model.njnt)}
+        self.joint_names = [
+            _name(self.model, mujoco.mjtObj.mjOBJ_JOINT, by_qadr[int(q)]) for q in self.qadr
+        ]
+        arm_geoms = set()
+        for a in ARMS:
+            arm_geoms.update(int(g) for g in real.ik.arms[a].geoms)
+        self._is_arm = np.zeros(self.model.ngeom, dtype=bool)
+        self._is_arm[list(arm_geoms)] = True
+        # Arm bodies include the tools (fingers, claws): classify by name prefix.
+        for g in range(self.model.ngeom):
+            b = _name(self.model, mujoco.mjtObj.mjOBJ_BODY, int(self.model.geom_bodyid[g]))
+            if b.startswith(("left/", "right/")):
+                self._is_arm[g] = True
+        self._leaf_hinges = [
+            j
+            for j in range(self.model.njnt)
+            if _name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j).endswith("/hinge")
+            and "leaf" in _name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)
+        ]
+        self.last = self.data.qpos[self.qadr].copy()
+        self.worst_ratio = np.zeros(len(self.qadr))
+        self.violations: list[Violation] = []
+        self.periods = 0
+        self.history: list[tuple[float, tuple[str, ...], str | None]] = []
+        self.lag_onsets: list[tuple[float, str, float, tuple[str, ...]]] = []
+        self._lagging = np.zeros(len(self.qadr), dtype=bool)
+        self._contacts: collections.deque[frozenset[str]] = collections.deque(
+            maxlen=CONTACT_HISTORY
+        )
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.__dict__["wrapped"], name)
+
+    @property
+    def sim_time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.wrapped.sim_time)
+
+    def _running(self) -> tuple[str, ...]:
+        out = []
+        for a in ARMS:
+            run = self.real._running.get(a)
+            if run is not None:
+                out.append(f"{a} {run.handle.action}")
+        return tuple(out)
+
+    def _arm_contacts(self) -> frozenset[str]:
+        d, m = self.data, self.model
+        found = set()
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if c.dist > 0.0:
+                continue
+            g1, g2 = int(c.geom[0]), int(c.geom[1])
+            a1, a2 = self._is_arm[g1], self._is_arm[g2]
+            if not (a1 or a2):
+                continue
+            if a2 and not a1:
+                g1, g2 = g2, g1
+            b1 = _name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g1]))
+            b2 = _name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g2]))
+            if b1.split("/")[0] == b2.split("/")[0] and a2:
+                continue  # within one arm (finger pads on each other)
+            found.add(f"{b1} <-> {b2}")
+        return frozenset(found)
+
+    def _hinges_at_limit(self) -> tuple[str, ...]:
+        m, d = self.model, self.data
+        out = []
+        for j in self._leaf_hinges:
+            q = float(d.qpos[m.jnt_qposadr[j]])
+            lo, hi = m.jnt_range[j]
+            if q < lo + 0.02 or q > hi - 0.02:
+                out.append(f"{_name(m, mujoco.mjtObj.mjOBJ_JOINT, j)}={q:+.2f}")
+        return tuple(out)
+
+    def step(self) -> None:
+        """Step the wrapped executor, then measure the period."""
+        running = self._running()
+        cmd = np.concatenate([self.real.q_cmd[a] for a in ARMS])
+        lag = cmd - self.last
+        try:
+            self.wrapped.step()
+        finally:
+            q = self.data.qpos[self.qadr].copy()
+            ratio = np.abs(q - self.last) / self.per_period
+            self.worst_ratio = np.maximum(self.worst_ratio, ratio)
+            contacts = self._arm_contacts()
+            self._contacts.append(contacts)
+            self.history.append(
+                (round(self.sim_time, 4), running, self.real.holds.held_name("right"))
+            )
+            lagging = np.abs(lag) > LAG_WATCH_RAD
+            for k in np.flatnonzero(lagging & ~self._lagging):
+                self.lag_onsets.append(
+                    (
+                        round(self.sim_time, 4),
+                        self.joint_names[k],
+                        round(float(lag[k]), 3),
+                        tuple(sorted(contacts)),
+                    )
+                )
+            self._lagging = lagging
+            for k in np.flatnonzero(ratio > self.margin):
+                seen = collections.Counter(c for period in self._contacts for c in period)
+                self.violations.append(
+                    Violation(
+                        sim_time=round(self.sim_time, 4),
+                        joint=self.joint_names[k],
+                        step_rad=round(float(abs(q[k] - self.last[k])), 4),
+                        ratio=round(float(ratio[k]), 3),
+                        lag_rad=round(float(lag[k]), 4),
+                        primitives=running,
+                        contacts=tuple(c for c, _ in seen.most_common(6)),
+                        leaf_hinges=self._hinges_at_limit(),
+                    )
+                )
+            self.last = q
+            self.periods += 1
+
+    def worst(self) -> tuple[str, float]:
+        """The joint with the largest ratio so far, and that ratio."""
+        k = int(np.argmax(self.worst_ratio))
+        return self.joint_names[k], float(self.worst_ratio[k])
+
+
+class WatchedWorld:
+    """A world whose executor is wrapped in a :class:`JointSpeedWatch`.
+
+    Args:
+        world: A world (:class:`harvest_bt.episode.MujocoWorld` or a
+            :class:`~harvest_bt.faults.world.FaultyWorld`).
+        margin: The watch's margin.
+    """
+
+    def __init__(self, world: Any, margin: float = QPOS_STEP_MARGIN) -> None:
+        self.world = world
+        self.executor = JointSpeedWatch(world.executor, margin)
+        self.watch = self.executor
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.__dict__["world"], name)
+
+    @property
+    def trusses(self) -> Any:
+        """Ground truth of the wrapped world."""
+        return self.world.trusses
+
+    @property
+    def working_positions(self) -> Any:
+        """Rail positions of the wrapped world."""
+        return self.world.working_positions
+
+    def observe(self) -> Any:
+        """Render the wrapped world's head camera."""
+        return self.world.observe()
+
+    def truss_state(self, truss_id: str) -> str:
+        """The wrapped world's truss state."""
+        return str(self.world.truss_state(truss_id))
+
+    def make_perceiver(self, name: str) -> Any:
+        """The wrapped world's perceiver ``name``."""
+        return self.world.make_perceiver(name)
+
+
+def measure(
+    seed: int, difficulty: str, perceiver: str, max_sim_time_s: float = 90.0
+) -> tuple[JointSpeedWatch, Any]:
+    """Run one episode with a joint-speed watch; returns the watch and the result."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode
+
+    world = WatchedWorld(MujocoWorld(seed, difficulty))
+    config = EpisodeConfig(
+        seed=seed, difficulty=difficulty, perceiver=perceiver, max_sim_time_s=max_sim_time_s
+    )
+    result = run_episode(world, config)
+    return world.watch, result
+
+
+def _seeds(text: str) -> list[int]:
+    out: list[int] = []
+    for part in text.split(","):
+        lo, _, hi = part.partition("-")
+        out.extend(range(int(lo), int(hi or lo) + 1))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Measure episodes and print every violation."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--demo", action="store_true", help="the default demo (mixed 0, color)")
+    parser.add_argument("--seeds", default="", help="oracle moderate seeds, e.g. 0-7")
+    parser.add_argument("--max-sim-time", type=float, default=90.0)
+    args = parser.parse_args(argv)
+    runs = [(0, "mixed", "color", 300.0)] if args.demo else []
+    runs += [(s, "moderate", "oracle", args.max_sim_time) for s in _seeds(args.seeds or "")]
+    if not runs:
+        parser.error("give --demo and/or --seeds")
+    for seed, difficulty, perceiver, limit in runs:
+        watch, result = measure(seed, difficulty, perceiver, limit)
+        rep = result.report.to_json()
+        joint, ratio = watch.worst()
+        outcomes = [(t["outcome"], t["reason"]) for t in rep["trusses"]]
+        print(
+            f"{difficulty} seed {seed} {perceiver}: {watch.periods} periods, "
+            f"{rep['totals']['sim_time_s']} s sim, {outcomes}; worst {joint} {ratio:.2f}x; "
+            f"{len(watch.violations)} violations > {watch.margin}x",
+            flush=True,
+        )
+        for v in watch.violations:
+            print("   ", v.line(), flush=True)
+        for t, joint, lag, contacts in watch.lag_onsets:
+            print(f"    lag onset t={t:.2f} s {joint} {lag:+.3f} rad; contacts {list(contacts)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
