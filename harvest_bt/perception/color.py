@@ -714,19 +714,26 @@ class ColorPerceiver:
         pix = np.stack([uu, vv], 1).astype(float)
         for _ in range(6):
             top_v = float(np.percentile(pix[:, 1], 10))
+            upper = pix[pix[:, 1] <= top_v + reach]
+            upper = upper[:: max(1, len(upper) // 200)]
+            lo, hi = upper.min(0) - reach, upper.max(0) + reach
+            near = [
+                b
+                for b in blobs
+                if b.label not in used
+                and b.centroid[1] < top_v
+                and not (
+                    b.box[2] < lo[0] or b.box[0] > hi[0] or b.box[3] < lo[1] or b.box[1] > hi[1]
+                )
+            ]
+            if not near:
+                break
             q = pix[:: max(1, len(pix) // 300)]
             axis = np.linalg.svd(q - q.mean(0), full_matrices=False)[2][0]
             top = pix[pix[:, 1] <= top_v + 2].astype(int)
             z_top = median(roi.depth[top[:, 1], top[:, 0]])
-            upper = pix[pix[:, 1] <= top_v + reach]
-            upper = upper[:: max(1, len(upper) // 200)]
-            lo, hi = upper.min(0) - reach, upper.max(0) + reach
             pick, pick_gap, pick_pix = None, reach, None
-            for b in blobs:
-                if b.label in used or b.centroid[1] >= top_v:
-                    continue
-                if b.box[2] < lo[0] or b.box[0] > hi[0] or b.box[3] < lo[1] or b.box[1] > hi[1]:
-                    continue
+            for b in near:
                 sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
                 own = labels[sub] == b.label
                 bv, bu = np.nonzero(own)
