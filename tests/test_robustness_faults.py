@@ -164,6 +164,86 @@ def test_leaf_slips_out_of_the_hand_mid_lift():
     assert monitor.max_step < monitor.bound
 
 
+#: Moderate scene whose first leaf grasp and lift succeed (oracle perceiver).
+SLIP_SEED = 0
+
+
+def test_tree_recovers_when_the_leaf_slips_out_of_the_hand_mid_lift():
+    """A tree episode: the leaf slips 0.12 s into the lift, falls back, the tree regrasps.
+
+    Without the fault this episode harvests with one leaf attempt (grasp, 0.31 s lift).
+    """
+    from harvest_bt.faults.joint_speed import QPOS_STEP_MARGIN, WatchedWorld
+
+    box = {}
+
+    def watched(faulty):
+        box["world"] = WatchedWorld(faulty)
+        return box["world"]
+
+    world = MujocoWorld(SLIP_SEED, "moderate")
+    config = EpisodeConfig(
+        seed=SLIP_SEED, difficulty="moderate", perceiver="oracle", max_sim_time_s=90.0
+    )
+    plan = FaultPlan.of("leaf_slip", delay_s=0.12, seed=3)
+    hinge_q = []  # (sim time [s], every leaf hinge's angle [rad]) per tick
+    hinges = {
+        world.model.joint(j).name: world.model.jnt_qposadr[j]
+        for j in range(world.model.njnt)
+        if world.model.joint(j).name.endswith("/hinge") and "/leaf" in world.model.joint(j).name
+    }
+
+    def on_tick(runtime):
+        hinge_q.append((world.data.time, {n: float(world.data.qpos[a]) for n, a in hinges.items()}))
+
+    result = run_faulty_episode(world, config, plan, wrap=watched, on_tick=on_tick)
+    watch = box["world"].watch
+    report = result.report.to_json()
+    # The report records the fault: during the right hand's lift, the leaf it held.
+    (entry,) = report["injected_faults"]
+    assert entry["kind"] == "leaf_slip" and entry["site"] == "right lift", entry
+    t_slip = entry["sim_time"]
+    before = [h for h in watch.history if h[0] <= t_slip]
+    assert "right lift" in before[-1][1] and before[-1][2] is not None, before[-1]
+    leaf = before[-1][2]
+    assert f"{leaf} slipped" in entry["detail"]
+    after = [h for h in watch.history if h[0] > t_slip]
+    lift_rest = []  # the periods of that lift after the slip
+    for h in after:
+        if "right lift" not in h[1]:
+            break
+        lift_rest.append(h)
+    assert lift_rest and all(h[2] is None for h in lift_rest)  # the lift went on, empty
+    # The leaf fell back on its hinge (not pinched, not carried up on a finger), while
+    # the regrasp lifted it (as the first lift would have) by more than 0.3 rad.
+    name = f"{leaf}/hinge"
+    t_end = lift_rest[-1][0]
+    fallen = [q[name] for t, q in hinge_q if t_slip + 0.2 <= t <= t_end + 0.5]
+    assert fallen and max(fallen) < 0.1, fallen
+    assert max(q[name] for t, q in hinge_q if t > t_end + 0.5) > 0.3
+    # The tree noticed: re-evaluation after that lift saw the cut point still hidden.
+    looks = [d for d in report["decisions"] if d["node"] == "ReEvaluate"]
+    assert looks and looks[0]["answer"]["progress"] is False, looks
+    assert looks[0]["answer"]["occluded"] is True
+    # ... and retried within bounds: a second grasp, of the same leaf, then the harvest
+    # (or the truss was skipped with a reason).
+    grasps = [p for p in report["primitives"] if p["json"]["action"] == "grasp"]
+    (truss,) = report["trusses"]
+    assert 2 <= truss["leaf_attempts"] <= config.max_leaf_attempts, truss
+    assert len(grasps) >= 2
+    assert truss["outcome"] == "harvested" or truss["reason"], truss
+    assert truss["outcome"] == "harvested", truss  # measured: harvested on the retry
+    assert watch.history[-1][2] is None  # the hand let go of the leaf at the end
+    # The episode completed, both arms idle and still.
+    assert result.finished and not result.runtime.channel.running()
+    assert all(p["status"] != "running" for p in report["primitives"])
+    # No jump anywhere in the episode: every arm joint within its speed limit x1.15
+    # every 10 ms (the slip, the empty lift, the regrasp, the retreats).
+    joint, worst = watch.worst()
+    assert worst <= QPOS_STEP_MARGIN, (joint, worst, [v.line() for v in watch.violations])
+    assert report["max_joint_step_rad"] < report["joint_step_bound_rad"]
+
+
 # ----------------------------------------------------------------- the plan itself
 def test_plan_draws_are_seeded_and_reproducible():
     plan = FaultPlan((FaultSpec("step_raises", probability=0.3, times=1000),), seed=11)

@@ -5,10 +5,14 @@ the faults of a :class:`~harvest_bt.faults.plan.FaultPlan`, acting only through 
 executor's own API:
 
 - ``leaf_slip``: ``delay_s`` into a ``lift`` of the right hand that holds a leaf, the
-  hold is switched off (``holds.detach``) and the fingers' grip loosens by
-  :data:`SLIP_LOOSEN_M` (``set_tool``): the leaf slides out of the pads and springs
-  back on its hinge, the lift goes on with the empty hand. (With the hold switched
-  off alone, the closed pads kept the leaf pinched by friction: no slip at all.)
+  hold is switched off (``holds.detach``), the fingers' grip loosens by
+  :data:`SLIP_LOOSEN_M` (``set_tool``) and the leaf slides out between the pads: its
+  geoms stop colliding with the robot (``geom_conaffinity`` 0, the one change made
+  to the model) until they are :data:`SLIP_CLEAR_M` clear of every arm geom (at most
+  :data:`SLIP_PASS_MAX_S`), so it springs back on its hinge while the lift goes on
+  with the empty hand. (Measured on oracle moderate seed 0: with the hold switched
+  off alone, the closed pads kept the leaf pinched by friction, no slip at all; with
+  the grip loosened too, the lower finger carried the leaf up like a shelf.)
 - ``truss_slip``: ``delay_s`` into a ``place`` of the left claws that hold a truss,
   the hold is switched off on the way to the bin: the truss falls;
 - ``ik_unreachable``: ``delay_s`` into a reach, the primitive is cancelled (the arm
@@ -28,6 +32,9 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+import mujoco
+import numpy as np
+
 from harvest_bt.faults.errors import InjectedFaultError
 from harvest_bt.faults.plan import FaultPlan, FaultState
 
@@ -35,6 +42,10 @@ _MID_MOTION = ("leaf_slip", "truss_slip", "ik_unreachable")
 
 #: How far the hand's fingers open when a leaf slips out of them [m].
 SLIP_LOOSEN_M = 0.03
+#: A slipped leaf collides with the robot again once this clear of every arm geom [m].
+SLIP_CLEAR_M = 0.005
+#: ... or at the latest this long after the slip [s].
+SLIP_PASS_MAX_S = 3.0
 #: The tool actuator of each arm (as the executor names them).
 _GRIP = {"right": "right/grip", "left": "left/claw"}
 
@@ -70,6 +81,8 @@ class FaultyExecutor:
         self.state = state if state is not None else FaultState(plan)
         self._live: dict[Any, _Live] = {}
         self._unreachable: dict[Any, str] = {}
+        self._passing: list[tuple[np.ndarray, np.ndarray, float]] = []
+        self._arm_geoms: np.ndarray | None = None
 
     def __getattr__(self, name: str) -> Any:
         # Only called for names not found on the wrapper: model, data, holds, ...
@@ -123,6 +136,42 @@ class FaultyExecutor:
             if not live.pending:
                 self._live.pop(key, None)
         self.inner.step()
+        if self._passing:
+            self._restore_clear_leaves()
+
+    def _robot_geoms(self) -> np.ndarray:
+        if self._arm_geoms is None:
+            m = self.inner.model
+            geoms = []
+            for g in range(m.ngeom):
+                body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g]))
+                if (body or "").startswith(("left/", "right/")) and m.geom_contype[g]:
+                    geoms.append(g)
+            self._arm_geoms = np.array(geoms, dtype=int)
+        return self._arm_geoms
+
+    def _let_slip(self, body: int) -> None:
+        """The leaf ``body`` passes through the robot until it is clear of it."""
+        m = self.inner.model
+        geoms = np.flatnonzero(m.geom_bodyid == body)
+        saved = m.geom_conaffinity[geoms].copy()
+        m.geom_conaffinity[geoms] = 0
+        self._passing.append((geoms, saved, self.sim_time))
+
+    def _restore_clear_leaves(self) -> None:
+        m, d = self.inner.model, self.inner.data
+        keep = []
+        for geoms, saved, t0 in self._passing:
+            clear = self.sim_time - t0 > SLIP_PASS_MAX_S or all(
+                mujoco.mj_geomDistance(m, d, int(g), int(a), SLIP_CLEAR_M, None) >= SLIP_CLEAR_M
+                for g in geoms
+                for a in self._robot_geoms()
+            )
+            if clear:
+                m.geom_conaffinity[geoms] = saved
+            else:
+                keep.append((geoms, saved, t0))
+        self._passing = keep
 
     def _applicable(self, kind: str, live: _Live) -> bool:
         if kind in ("leaf_slip", "truss_slip"):
@@ -134,12 +183,14 @@ class FaultyExecutor:
         site = f"{live.arm} {live.action}"
         if kind in ("leaf_slip", "truss_slip"):
             name = self.inner.holds.held_name(live.arm)
-            self.inner.holds.detach(live.arm)
+            body = self.inner.holds.detach(live.arm)
             self.inner.contacts.set_ignored(live.arm, [])
             if kind == "leaf_slip":
                 grip = _GRIP[live.arm]
                 adr = self.inner.actuator_id(grip)
                 self.inner.set_tool(grip, float(self.inner.data.ctrl[adr]) + SLIP_LOOSEN_M)
+                if body is not None:
+                    self._let_slip(int(body))
             self.state.record(i, now, site, f"{name} slipped out of the {live.arm} tool")
         elif kind == "ik_unreachable":
             detail = "injected fault: the target became unreachable mid-motion"
