@@ -46,6 +46,8 @@ class Violation:
         ratio: ``step_rad`` over the limit times the period [1].
         lag_rad: Command minus measured position before the period [rad] (how far
             the servo had fallen behind its command).
+        servo_lag_rad: Servo target (``ctrl``) minus measured position before the
+            period [rad] (what the position servo pulled the joint towards).
         primitives: ``arm action`` of every primitive running in the period.
         contacts: Bodies in contact with an arm over the last periods, as
             ``arm part <-> other body`` strings, most frequent first.
@@ -57,6 +59,7 @@ class Violation:
     step_rad: float
     ratio: float
     lag_rad: float
+    servo_lag_rad: float
     primitives: tuple[str, ...]
     contacts: tuple[str, ...]
     leaf_hinges: tuple[str, ...]
@@ -65,7 +68,8 @@ class Violation:
         """One-line description."""
         return (
             f"t={self.sim_time:.2f} s {self.joint}: {self.step_rad:.3f} rad in one period "
-            f"({self.ratio:.2f}x its limit; lag {self.lag_rad:+.3f} rad) during "
+            f"({self.ratio:.2f}x its limit; command lag {self.lag_rad:+.3f} rad, servo "
+            f"{self.servo_lag_rad:+.3f} rad) during "
             f"{list(self.primitives)}; contacts {list(self.contacts)}; "
             f"leaf hinges at a limit {list(self.leaf_hinges)}"
         )
@@ -99,6 +103,7 @@ class JointSpeedWatch:
         self.model, self.data = real.model, real.data
         self.margin = float(margin)
         self.qadr = np.concatenate([real.ik.arms[a].qadr for a in ARMS])
+        self.acts = np.concatenate([real.ik.arms[a].actuators for a in ARMS])
         self.per_period = (
             np.concatenate([real.joint_speed_limit(a) for a in ARMS]) * real.control_dt
         )
@@ -184,6 +189,7 @@ class JointSpeedWatch:
         running = self._running()
         cmd = np.concatenate([self.real.q_cmd[a] for a in ARMS])
         lag = cmd - self.last
+        servo = self.data.ctrl[self.acts] - self.last
         try:
             self.wrapped.step()
         finally:
@@ -215,6 +221,7 @@ class JointSpeedWatch:
                         step_rad=round(float(abs(q[k] - self.last[k])), 4),
                         ratio=round(float(ratio[k]), 3),
                         lag_rad=round(float(lag[k]), 4),
+                        servo_lag_rad=round(float(servo[k]), 4),
                         primitives=running,
                         contacts=tuple(c for c, _ in seen.most_common(6)),
                         leaf_hinges=self._hinges_at_limit(),
