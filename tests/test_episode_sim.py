@@ -138,14 +138,23 @@ def test_demo_scene_easy_truss_reaches_the_bin_after_a_base_move():
     assert not res.report.to_json()["refused"]
 
 
+def test_real_moderate_truss_is_harvested():
+    """Colour perceiver, real physics: leaf grasped edge-on, lifted, truss cut and binned."""
+    world, res, sent = _run("moderate", 0, max_sim=90.0)
+    row = res.report.trusses[0]
+    assert row.outcome == "harvested", row
+    assert row.leaf_attempts >= 1
+    assert world.truss_state(row.id) == "binned"
+    actions = [p["action"] for p in sent]
+    assert actions.index("grasp") < actions.index("lift") < actions.index("cut_and_grip")
+
+
 @pytest.mark.xfail(
-    reason="measured (colour, 20 seeds per class): moderate 0/20 (11 skipped after 3 failed "
-    "leaf attempts, 6 joint limit, 2 arm-arm contact, 1 cut_blocked), hard 0/20 (17 skipped "
-    "after 3 failed leaf attempts): leaf grasps end unreachable/collision/missed, see "
-    "docs/integration_notes.md section 6",
+    reason="measured (hard seeds 0-15 this session): none harvested; with the oracle 14 leaf "
+    "grasps hold but the cut region stays hidden after the lift, so the truss is skipped "
+    "after 3 failed attempts (see docs/integration_notes.md section 9)",
     strict=False,
 )
-@pytest.mark.parametrize("difficulty", ["moderate", "hard"])
-def test_real_occluded_truss_is_harvested(difficulty):
-    world, res, sent = _run(difficulty, 0, max_sim=90.0)
+def test_real_hard_truss_is_harvested():
+    world, res, sent = _run("hard", 0, max_sim=90.0)
     assert res.report.trusses[0].outcome == "harvested"

@@ -13,8 +13,9 @@ from primitives.exceptions import HarvestBTError
 class ReEvaluate(PerceivingNode):
     """Re-render, re-ask the occlusion question, and judge the last action.
 
-    Progress means the cut point is now visible, or the occluded share fell by at
-    least ``min_ratio_drop``. If neither holds the node fails, and says whether the
+    Progress means the cut point is now visible (not occluded, or its region hidden
+    less than ``clear_ratio``), or the occluded share fell by at least
+    ``min_ratio_drop``. If neither holds the node fails, and says whether the
     scene changed at all (``scene unchanged``: the lift did nothing, e.g. the hand
     closed on air) or changed without uncovering the cut point (``no gain``).
 
@@ -25,20 +26,29 @@ class ReEvaluate(PerceivingNode):
         name: Node name.
         min_ratio_drop: Smallest fall of the occluded share that counts as progress.
         min_image_change: Share of changed pixels below which the scene "did not change".
+        clear_ratio: Hidden share of the cut-point region under which the cut point
+            counts as uncovered after a lift (the moderate class starts at 0.1), even
+            if the perceiver still flags the fruit as covered.
     """
 
     def __init__(
-        self, name: str | None = None, min_ratio_drop: float = 0.05, min_image_change: float = 0.02
+        self,
+        name: str | None = None,
+        min_ratio_drop: float = 0.05,
+        min_image_change: float = 0.02,
+        clear_ratio: float = 0.1,
     ) -> None:
         super().__init__(name)
         for label, value in (
             ("min_ratio_drop", min_ratio_drop),
             ("min_image_change", min_image_change),
+            ("clear_ratio", clear_ratio),
         ):
             if not 0.0 <= value <= 1.0:
                 raise SetupError(f"{self.name}: {label} must be in [0, 1], got {value}")
         self.min_ratio_drop = float(min_ratio_drop)
         self.min_image_change = float(min_image_change)
+        self.clear_ratio = float(clear_ratio)
 
     def update(self) -> common.Status:
         """Ask again and compare with the answer before the action."""
@@ -60,9 +70,13 @@ class ReEvaluate(PerceivingNode):
             return self.fail("failed", "perception", f"{self.name}: {exc}")
         self.bb.occlusion = answer
         self.bb.observation = obs
-        self.bb.occluded = bool(answer.occluded)
+        # With the leaf held up, the cutter needs the cut point, not the whole fruit:
+        # a cut region hidden less than clear_ratio counts as uncovered even when the
+        # perceiver still flags fruit cover.
+        clear = (not answer.occluded) or float(answer.ratio) < self.clear_ratio
+        self.bb.occluded = not clear
         drop = ratio_before - float(answer.ratio)
-        progress = (not answer.occluded) or drop >= self.min_ratio_drop
+        progress = clear or drop >= self.min_ratio_drop
         self.service("decisions").decisions[-1].answer["progress"] = bool(progress)
         if progress:
             self.feedback_message = f"progress: ratio {ratio_before:.2f} -> {answer.ratio:.2f}"

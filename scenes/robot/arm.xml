@@ -53,7 +53,7 @@
             <geom class="collision" type="capsule" fromto="0.07 0 0 0.3 0 0" size="0.042"/>
             <body name="wrist_1_link" pos="0.39 0 0" gravcomp="1">
               <inertial mass="1.2" pos="0.04 0 0" diaginertia="0.0013 0.0013 0.0013"/>
-              <joint name="wrist_1" class="wrist" axis="0 1 0" range="-3.14159 3.14159"/>
+              <joint name="wrist_1" class="wrist" axis="0 1 0" range="-6.28319 6.28319"/>
               <geom class="visual" type="cylinder" size="0.04 0.045" quat="1 1 0 0" rgba="0.2 0.2 0.22 1"/>
               <geom class="visual" type="capsule" fromto="0.03 0 0 0.06 0 0" size="0.035"/>
               <geom class="collision" type="sphere" size="0.045"/>
@@ -87,7 +87,7 @@
     <position name="shoulder_pan" joint="shoulder_pan" class="arm" ctrlrange="-3.14159 3.14159"/>
     <position name="shoulder_lift" joint="shoulder_lift" class="arm" ctrlrange="-3.14159 3.14159"/>
     <position name="elbow" joint="elbow" class="arm" ctrlrange="-2.8 2.8"/>
-    <position name="wrist_1" joint="wrist_1" class="wrist" ctrlrange="-3.14159 3.14159"/>
+    <position name="wrist_1" joint="wrist_1" class="wrist" ctrlrange="-6.28319 6.28319"/>
     <position name="wrist_2" joint="wrist_2" class="wrist" ctrlrange="-3.14159 3.14159"/>
     <position name="wrist_3" joint="wrist_3" class="wrist" ctrlrange="-6.28319 6.28319"/>
   </actuator>

@@ -117,7 +117,7 @@
                   <geom class="left/collision" size="0.042 0.115" pos="0.185 0 0" quat="0.707107 0 -0.707107 0" type="capsule"/>
                   <body name="left/wrist_1_link" pos="0.39 0 0" gravcomp="1">
                     <inertial pos="0.04 0 0" mass="1.2" diaginertia="0.0013 0.0013 0.0013"/>
-                    <joint name="left/wrist_1" class="left/wrist" range="-3.14159 3.14159" axis="0 1 0"/>
+                    <joint name="left/wrist_1" class="left/wrist" range="-6.28319 6.28319" axis="0 1 0"/>
                     <geom class="left/visual" size="0.04 0.045" quat="0.707107 0.707107 0 0" type="cylinder" rgba="0.2 0.2 0.22 1"/>
                     <geom class="left/visual" size="0.035 0.015" pos="0.045 0 0" quat="0.707107 0 -0.707107 0" type="capsule"/>
                     <geom class="left/collision" size="0.045"/>
@@ -195,7 +195,7 @@
                   <geom class="right/collision" size="0.042 0.115" pos="0.185 0 0" quat="0.707107 0 -0.707107 0" type="capsule"/>
                   <body name="right/wrist_1_link" pos="0.39 0 0" gravcomp="1">
                     <inertial pos="0.04 0 0" mass="1.2" diaginertia="0.0013 0.0013 0.0013"/>
-                    <joint name="right/wrist_1" class="right/wrist" range="-3.14159 3.14159" axis="0 1 0"/>
+                    <joint name="right/wrist_1" class="right/wrist" range="-6.28319 6.28319" axis="0 1 0"/>
                     <geom class="right/visual" size="0.04 0.045" quat="0.707107 0.707107 0 0" type="cylinder" rgba="0.2 0.2 0.22 1"/>
                     <geom class="right/visual" size="0.035 0.015" pos="0.045 0 0" quat="0.707107 0 -0.707107 0" type="capsule"/>
                     <geom class="right/collision" size="0.045"/>
@@ -280,7 +280,7 @@
     <general name="left/shoulder_pan" class="left/arm" joint="left/shoulder_pan" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -371.535"/>
     <general name="left/shoulder_lift" class="left/arm" joint="left/shoulder_lift" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -299.258"/>
     <general name="left/elbow" class="left/arm" joint="left/elbow" ctrlrange="-2.8 2.8" biasprm="0 -20000 -134.155"/>
-    <general name="left/wrist_1" class="left/wrist" joint="left/wrist_1" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -17.6492"/>
+    <general name="left/wrist_1" class="left/wrist" joint="left/wrist_1" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -17.6492"/>
     <general name="left/wrist_2" class="left/wrist" joint="left/wrist_2" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -15.9459"/>
     <general name="left/wrist_3" class="left/wrist" joint="left/wrist_3" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -12.8623"/>
     <general name="left/blade" tendon="left/blade_closure" ctrlrange="0 1" forcerange="-1.6 1.6" input="pos" biastype="affine" gainprm="2" biasprm="0 -2 -0.0159999"/>
@@ -288,7 +288,7 @@
     <general name="right/shoulder_pan" class="right/arm" joint="right/shoulder_pan" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -370.589"/>
     <general name="right/shoulder_lift" class="right/arm" joint="right/shoulder_lift" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -299.196"/>
     <general name="right/elbow" class="right/arm" joint="right/elbow" ctrlrange="-2.8 2.8" biasprm="0 -20000 -134.102"/>
-    <general name="right/wrist_1" class="right/wrist" joint="right/wrist_1" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -17.2886"/>
+    <general name="right/wrist_1" class="right/wrist" joint="right/wrist_1" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -17.2886"/>
     <general name="right/wrist_2" class="right/wrist" joint="right/wrist_2" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -15.1611"/>
     <general name="right/wrist_3" class="right/wrist" joint="right/wrist_3" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -12.8443"/>
     <general name="right/grip" tendon="right/grip_width" ctrlrange="0 0.08" forcerange="-20 20" input="pos" biastype="affine" gainprm="300" biasprm="0 -300 -4.89898"/>
