@@ -25,6 +25,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from harvest_bt.faults.world import WorldWrapper
+
 #: Measured joints may overshoot their commanded speed a little (servo dynamics) [1].
 QPOS_STEP_MARGIN = 1.15
 #: A joint this far behind its command is noted (an onset of lag) [rad].
@@ -236,7 +238,7 @@ class JointSpeedWatch:
         return self.joint_names[k], float(self.worst_ratio[k])
 
 
-class WatchedWorld:
+class WatchedWorld(WorldWrapper):
     """A world whose executor is wrapped in a :class:`JointSpeedWatch`.
 
     Args:
@@ -249,31 +251,6 @@ class WatchedWorld:
         self.world = world
         self.executor = JointSpeedWatch(world.executor, margin)
         self.watch = self.executor
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self.__dict__["world"], name)
-
-    @property
-    def trusses(self) -> Any:
-        """Ground truth of the wrapped world."""
-        return self.world.trusses
-
-    @property
-    def working_positions(self) -> Any:
-        """Rail positions of the wrapped world."""
-        return self.world.working_positions
-
-    def observe(self) -> Any:
-        """Render the wrapped world's head camera."""
-        return self.world.observe()
-
-    def truss_state(self, truss_id: str) -> str:
-        """The wrapped world's truss state."""
-        return str(self.world.truss_state(truss_id))
-
-    def make_perceiver(self, name: str) -> Any:
-        """The wrapped world's perceiver ``name``."""
-        return self.world.make_perceiver(name)
 
 
 def measure(

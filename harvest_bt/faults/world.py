@@ -67,20 +67,14 @@ class _MonitoredExecutor(FaultyExecutor):
             self.monitor()
 
 
-class FaultyWorld:
-    """A simulated world whose executor and perceivers inject a plan's faults.
+class WorldWrapper:
+    """A simulated world that delegates to a wrapped one (for wrappers of its parts).
 
-    Args:
-        world: The real world (e.g. :class:`harvest_bt.episode.MujocoWorld`).
-        plan: The fault plan.
+    Subclasses set ``self.world`` and replace the parts they wrap (``executor``,
+    :meth:`make_perceiver`); everything else is the wrapped world's.
     """
 
-    def __init__(self, world: Any, plan: FaultPlan) -> None:
-        self.world = world
-        self.plan = plan
-        self.state = FaultState(plan)
-        self.executor = _MonitoredExecutor(world.executor, plan, self.state)
-        self.perceivers: list[FaultyPerceiver] = []
+    world: Any
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self.__dict__["world"], name)
@@ -102,6 +96,26 @@ class FaultyWorld:
     def truss_state(self, truss_id: str) -> str:
         """The wrapped world's truss state (scoring only)."""
         return str(self.world.truss_state(truss_id))
+
+    def make_perceiver(self, name: str) -> Any:
+        """The wrapped world's perceiver ``name``."""
+        return self.world.make_perceiver(name)
+
+
+class FaultyWorld(WorldWrapper):
+    """A simulated world whose executor and perceivers inject a plan's faults.
+
+    Args:
+        world: The real world (e.g. :class:`harvest_bt.episode.MujocoWorld`).
+        plan: The fault plan.
+    """
+
+    def __init__(self, world: Any, plan: FaultPlan) -> None:
+        self.world = world
+        self.plan = plan
+        self.state = FaultState(plan)
+        self.executor = _MonitoredExecutor(world.executor, plan, self.state)
+        self.perceivers: list[FaultyPerceiver] = []
 
     def make_perceiver(self, name: str) -> FaultyPerceiver:
         """The wrapped world's perceiver ``name``, wrapped to inject the plan's faults."""
