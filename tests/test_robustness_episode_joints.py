@@ -6,10 +6,9 @@ speed limit (3.14 rad/s) times the period, x1.15 (``QPOS_STEP_MARGIN``, as in
 measures it inside real episodes (MuJoCo + mink, oracle perceiver, moderate scenes)
 and names the primitive and the contacts of every violation.
 
-Measured (oracle moderate seeds 0-7, 90 s limit): seeds 1, 3, 4 and 7 stay within
-the bound (worst 1.13x, 1.00x, 1.14x, 1.10x); seeds 0, 2, 5 and 6 do not (4.4x,
-8.2x, 1.95x, 8.5x), always while an arm touches a truss: see the xfail below and
-``python -m harvest_bt.faults.joint_speed --seeds 0-7``.
+Measured before the executor's commands yielded to pushes (oracle moderate seeds 0-7):
+seeds 0, 2, 5 and 6 went over the bound (4.4x, 8.2x, 1.95x, 8.5x), always while an arm
+touched a truss; ``python -m harvest_bt.faults.joint_speed --seeds 0-7`` measures it.
 """
 
 from __future__ import annotations
@@ -36,23 +35,30 @@ def test_joint_speeds_hold_over_a_whole_harvest_episode():
     assert watch.violations == []
 
 
+def test_a_held_truss_pushed_by_the_other_hand_does_not_snap_the_held_arm():
+    """Moderate seed 0: the right hand's way home pushes the truss the left claws hold.
+
+    It used to push the idle left wrist_1 0.78 rad off its servo target, which then
+    sprang back at 4.4x its speed limit; a held arm's command now yields to a push
+    (``HOLD_YIELD_RAD``), so the held arm stays within the bound.
+    """
+    watch, result = measure(0, "moderate", "oracle", max_sim_time_s=90.0)
+    assert [t["outcome"] for t in result.report.to_json()["trusses"]] == ["harvested"]
+    left = [v for v in watch.violations if v.joint.startswith("left/") and v.sim_time < 12.0]
+    assert left == [], [v.line() for v in left]
+
+
 @pytest.mark.xfail(
     strict=True,
     reason=(
-        "executor: the right hand's 'home' after ReleaseLeaf sweeps its finger into the truss "
-        "the left claws hold; the idle left wrist_1 (28 N m servo) is pushed 0.78 rad off its "
-        "servo target, then springs back at 4.4x its speed limit (t=11.0-11.2 s) when the "
-        "finger slides off. Fix in primitives/executor (lead): an idle arm's servo target "
-        "kept within the tracking bound of the measured joint, and/or the held truss in the "
-        "other arm's collision set."
+        "executor: a moving arm pushed back by a contact keeps its command (seed 0: the right "
+        "hand's finger on the held truss on its way home leaves right/wrist_2 0.2 rad behind, "
+        "then 3.4x its speed limit when it slides off). Letting the command yield to within "
+        "0.05-0.10 rad fixed it but the cutter could then no longer push a fruit aside "
+        "(test_front_approach_cuts_the_default_scenes_trusses[0] ends 146 mm short)."
     ),
 )
-def test_a_held_truss_pushed_by_the_other_hand_does_not_snap_the_wrist():
-    """Moderate seed 0: the violation measured, with what caused it."""
+def test_whole_episode_with_truss_contacts_keeps_the_joint_speed_bound():
+    """Moderate seed 0, every joint, every period."""
     watch, result = measure(0, "moderate", "oracle", max_sim_time_s=90.0)
-    worst = max(watch.violations, key=lambda v: v.ratio, default=None)
-    if worst is not None:
-        # The cause as measured: keep the xfail honest about what it waits for.
-        assert worst.joint == "left/wrist_1" and worst.primitives == ("right home",), worst
-        assert any("right/finger" in c and "truss" in c for c in worst.contacts), worst
     assert watch.worst()[1] <= QPOS_STEP_MARGIN, [v.line() for v in watch.violations]

@@ -58,6 +58,11 @@ MIN_STOP_S: float = 0.08
 TRACKING_BOUND_PERIODS: float = 0.75
 
 
+#: A held arm's command stays within this of its measured joints [rad] (it yields to a
+#: push instead of winding up its servo).
+HOLD_YIELD_RAD: float = 0.05
+
+
 class ArmBusyError(HarvestBTError):
     """A primitive was submitted to an arm that is still running one.
 
@@ -655,6 +660,17 @@ class Executor:
             if arm in moving:
                 continue
             self.v_cmd[arm] = np.zeros(6)
+            # A held arm yields to a push: its command stays within HOLD_YIELD_RAD of
+            # where the joints are, so a contact that pushed it cannot leave a wound-up
+            # servo that snaps the joint back at several times its speed limit once the
+            # contact lets go (measured 4.4x on a held truss pushed by the other hand).
+            qm = self.data.qpos.take(self.ik.arms[arm].qadr)
+            yielded = np.minimum(
+                np.maximum(self.q_cmd[arm], qm - HOLD_YIELD_RAD), qm + HOLD_YIELD_RAD
+            )
+            if not np.array_equal(yielded, self.q_cmd[arm]):
+                self.q_cmd[arm] = yielded
+                self._ctrl_settling[arm] = True
             if self._ctrl_settling[arm]:
                 # Held: its servo target goes on to the held command (no lead), at
                 # most at the speed limit.
