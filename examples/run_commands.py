@@ -2,7 +2,10 @@
 
     python examples/run_commands.py examples/commands/<file>.json
     python examples/run_commands.py --headless --steps 3000 FILE
+    python examples/run_commands.py --generated --seed 3 --difficulty hard FILE
 
+The files in ``examples/commands/`` are written for the default scene (the fixed row of
+``scenes/default/``, seed 0); ``--generated`` runs on a generated one-plant scene instead.
 The whole file is checked (schema and robot limits) before anything moves.
 """
 
@@ -17,16 +20,25 @@ from primitives.exceptions import HarvestBTError
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("file")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--difficulty", default="easy")
+    parser.add_argument("--seed", type=int, default=0, help="scene seed")
+    parser.add_argument(
+        "--generated", action="store_true", help="a generated one-plant scene, not the default"
+    )
+    parser.add_argument("--difficulty", default="easy", help="class of --generated")
     parser.add_argument("--headless", action="store_true", help="no viewer (always true here)")
     parser.add_argument("--steps", type=int, default=30000, help="most control steps (x 10 ms)")
     args = parser.parse_args()
     from harvest_bt.episode import MujocoWorld
+    from harvest_bt.scene import default_scene
+    from primitives.executor import Executor
 
-    world = MujocoWorld(args.seed, args.difficulty)
+    if args.generated:
+        executor = MujocoWorld(args.seed, args.difficulty).executor
+    else:
+        scene = default_scene(args.seed)
+        executor = Executor(scene.model, scene.make_data())
     try:
-        results = world.executor.run(args.file, max_sim_s=args.steps * world.executor.control_dt)
+        results = executor.run(args.file, max_sim_s=args.steps * executor.control_dt)
     except HarvestBTError as exc:
         print(f"{args.file}: {exc}")
         return 1
