@@ -36,6 +36,12 @@ DEFAULT_LIFT_OFFSET = (-0.06, 0.0, 0.12)
 DEFAULT_LEAF_GRIP_WIDTH = 0.005
 
 
+#: A further lift of a leaf still held after an attempt that did not uncover enough
+#: [rad], up to MAX_LIFT_RAD about its hinge in all (the hinge's range ends at 1.6).
+LIFT_STEP_RAD = 0.35
+MAX_LIFT_RAD = 1.2
+#: A leaf point this close to the held leaf's lifted grasp point is that leaf [m].
+SAME_LEAF_M = 0.06
 #: Turn of the approach within the leaf's plane per consecutive failed attempt [rad].
 RETRY_TURNS_RAD = (0.0, 0.5, -0.5, 1.0)
 
@@ -116,17 +122,42 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         self.lift_angle = float(lift_angle)
         self.grip_width = float(grip_width)
         self.speed = float(speed)
+        #: While the hand holds the leaf this node lifted: (target key, grasp point,
+        #: hinge, lift angle so far [rad], leaf id or None, where the lift ended), else
+        #: None.
+        self._held: tuple[Any, ...] | None = None
 
     def plan(self) -> list[dict[str, Any]]:
         """Q2 on a fresh frame; release a held leaf; grasp; lift."""
         target = self.bb.target
         if target is None:
             raise NodeFailure("failed", "no target")
+        key = (str(target.id), tuple(round(float(c), 3) for c in target.position))
         obs = self.observe()
         try:
             answer = self.ask("leaf_grasp_point", obs, target)
         except HarvestBTError as exc:
             raise NodeFailure("failed", "perception", f"{self.name}: {exc}") from exc
+        held = self._held
+        if (
+            self.bb.holding_leaf
+            and held is not None
+            and held[0] == key
+            and held[3] + LIFT_STEP_RAD <= MAX_LIFT_RAD + 1e-9
+            and self._same_leaf(answer, held)
+        ):
+            # Q2 points at the leaf the hand still holds from the last attempt: it
+            # uncovered some of the cut region but not enough, so turn it further about
+            # its hinge instead of letting go and grasping it again (a cut point next to
+            # the stem, where the leaf moves least, needs more).
+            angle = held[3] + LIFT_STEP_RAD
+            end = leaf_lift_target(held[1], held[2], angle)
+            self._held = (key, held[1], held[2], angle, held[4], tuple(float(c) for c in end))
+            self.feedback_message = f"holding the leaf: lift on to {angle:.2f} rad"
+            return [
+                {"arm": self.arm, "action": "lift", "speed": self.speed, "target": rounded(end)}
+            ]
+        self._held = None
         self.bb.leaf_point = answer
         point = [round(float(c), 5) for c in answer.point]
         plan: list[dict[str, Any]] = []
@@ -172,22 +203,40 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         plan.append(grasp)
         lift: dict[str, Any] = {"arm": self.arm, "action": "lift", "speed": self.speed}
         if self.lift == "hinge":
-            lift["target"] = rounded(leaf_lift_target(point, hinge, self.lift_angle))
+            end = leaf_lift_target(point, hinge, self.lift_angle)
+            lift["target"] = rounded(end)
+            self._held = (
+                key,
+                tuple(point),
+                tuple(hinge),
+                self.lift_angle,
+                answer.leaf_id,
+                tuple(float(c) for c in end),
+            )
         else:
             lift["offset"] = list(self.lift_offset)
         plan.append(lift)
         self.feedback_message = f"hinge {hinge_source} at {rounded(hinge, 3)}"
         return plan
 
+    @staticmethod
+    def _same_leaf(answer: Any, held: tuple[Any, ...]) -> bool:
+        """Whether Q2's answer is the leaf held up (same id, or near where the hand is)."""
+        if answer.leaf_id is not None and held[4] is not None:
+            return bool(answer.leaf_id == held[4])
+        return float(np.linalg.norm(np.asarray(answer.point) - np.asarray(held[5]))) < SAME_LEAF_M
+
     def on_result(self, primitive: dict[str, Any], result: Any) -> None:
         """Track whether the hand holds the leaf."""
         action = primitive.get("action")
         if action == "release":
             self.bb.holding_leaf = False
+            self._held = None
         elif action in ("grasp", "lift"):
             self.bb.holding_leaf = getattr(result, "held", None) is not None or action == "grasp"
 
     def outcome_for(self, reason: str) -> str:
         """A failed leaf attempt; the leaf loop decides what it means for the truss."""
         self.bb.holding_leaf = False
+        self._held = None
         return "skipped"
