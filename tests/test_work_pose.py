@@ -61,3 +61,22 @@ def test_grasp_leaf_lifts_on_only_the_leaf_it_holds():
     far = SimpleNamespace(leaf_id=None, point=(0.42, 0.0, 1.28 + 2.0 * SAME_LEAF_M))
     assert GraspLeaf._same_leaf(near, unnamed)
     assert not GraspLeaf._same_leaf(far, unnamed)
+
+
+def test_hinge_estimate_takes_x_and_y_from_the_stem_behind_the_attachment():
+    """The leaf pixel nearest the stem lies in front of it; the stem's depth gives x, y."""
+    from types import SimpleNamespace
+
+    from harvest_bt.behaviours.grasp_leaf import hinge_estimate
+
+    obs = _plane_frame(np.array([0.0, 0.0, -1.0]), depth0=0.60)  # leaf, facing the camera
+    depth = obs.depth.copy()
+    depth[:, 300:306] = 0.66  # the stem, 6 cm behind the leaf, in columns 300-305
+    obs = Observation(rgb=obs.rgb, depth=depth, intrinsics=K, cam_to_world=obs.cam_to_world)
+    answer = SimpleNamespace(evidence={"attachment": (290.0, 200.0)})
+    leaf_only = np.asarray(hinge_estimate(obs, answer))
+    hinge = np.asarray(hinge_estimate(obs, answer, stem_u=302.0))
+    stem = obs.pixel_to_world(302.0, 200.0, 0.66)
+    assert np.allclose(hinge[:2], stem[:2], atol=1e-6)  # x, y of the stem
+    assert abs(hinge[2] - leaf_only[2]) < 1e-9  # height of the attachment
+    assert hinge[0] - leaf_only[0] > 0.05  # behind the leaf (the camera looks along +x)

@@ -36,6 +36,8 @@ DEFAULT_LIFT_OFFSET = (-0.06, 0.0, 0.12)
 DEFAULT_LEAF_GRIP_WIDTH = 0.005
 
 
+#: Rows either side of the attachment searched for the stem's depth [px].
+STEM_ROWS_PX = 15
 #: A further lift of a leaf still held after an attempt that did not uncover enough
 #: [rad], up to MAX_LIFT_RAD about its hinge in all (the hinge's range ends at 1.6).
 LIFT_STEP_RAD = 0.35
@@ -55,9 +57,14 @@ def _turn_about(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
     )
 
 
-def hinge_estimate(obs: Any, answer: Any) -> tuple[float, float, float] | None:
+def hinge_estimate(
+    obs: Any, answer: Any, stem_u: float | None = None
+) -> tuple[float, float, float] | None:
     """The leaf's hinge from the answer's ``attachment`` pixel and the frame's depth.
 
+    With the stem's image column ``stem_u`` (the occlusion answer's evidence), x and y
+    come from the stem's depth behind the attachment (measured on colour moderate seeds
+    0-11: 10-68 mm from the true hinge instead of 10-82 mm).
     Returns None when the perceiver gave no attachment or the depth there is invalid.
     """
     evidence = getattr(answer, "evidence", None) or {}
@@ -71,7 +78,18 @@ def hinge_estimate(obs: Any, answer: Any) -> tuple[float, float, float] | None:
     depth = float(obs.depth[int(round(v)), int(round(u))])
     if not (depth > 0.05 and depth < 5.0):
         return None
-    return tuple(float(c) for c in obs.pixel_to_world(u, v, depth))
+    leaf_point = obs.pixel_to_world(u, v, depth)
+    if stem_u is not None and 0 <= round(stem_u) < w:
+        # The petiole meets the stem behind the leaf: the stem's own depth in its image
+        # column, near the attachment's row and 1-25 cm behind the leaf there, gives the
+        # hinge's x and y (the leaf pixel nearest the stem lies in front of it).
+        cu, rv = int(round(stem_u)), int(round(v))
+        column = obs.depth[max(rv - STEM_ROWS_PX, 0) : rv + STEM_ROWS_PX, max(cu - 2, 0) : cu + 3]
+        behind = column[(column > depth + 0.01) & (column < depth + 0.25)]
+        if behind.size:
+            stem = obs.pixel_to_world(float(cu), v, float(np.median(behind)))
+            return (float(stem[0]), float(stem[1]), float(leaf_point[2]))
+    return tuple(float(c) for c in leaf_point)
 
 
 class GraspLeaf(PrimitiveAction, PerceivingNode):
@@ -170,7 +188,9 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
             "grip_width": self.grip_width,
             "speed": self.speed,
         }
-        hinge = hinge_estimate(obs, answer)
+        occ = self.bb.occlusion
+        stem_u = (getattr(occ, "evidence", None) or {}).get("stem_u") if occ is not None else None
+        hinge = hinge_estimate(obs, answer, stem_u)
         hinge_source = "attachment" if hinge is not None else "assumed"
         if hinge is None:
             hinge = tuple(float(c) for c in assumed_hinge(point))
