@@ -47,16 +47,19 @@ def test_surface_normal_refuses_without_depth_or_off_the_image():
 
 def test_grasp_leaf_lifts_on_only_the_leaf_it_holds():
     """A further lift is for the held leaf: same id, or (no ids) a point near the hand."""
+    from dataclasses import replace
     from types import SimpleNamespace
 
-    from harvest_bt.behaviours.grasp_leaf import SAME_LEAF_M, GraspLeaf
+    from harvest_bt.behaviours.grasp_leaf import SAME_LEAF_M, GraspLeaf, HeldLeaf
 
-    held = ("t", (0.4, 0.0, 1.2), (0.5, 0.0, 1.25), 0.5, "plant0/leaf0", (0.42, 0.0, 1.28))
+    held = HeldLeaf(
+        ("t",), (0.4, 0.0, 1.2), (0.5, 0.0, 1.25), 0.5, "plant0/leaf0", (0.42, 0.0, 1.28)
+    )
     same_id = SimpleNamespace(leaf_id="plant0/leaf0", point=(0.0, 0.0, 0.0))
     other_id = SimpleNamespace(leaf_id="plant0/leaf1", point=(0.42, 0.0, 1.28))
     assert GraspLeaf._same_leaf(same_id, held)
     assert not GraspLeaf._same_leaf(other_id, held)
-    unnamed = held[:4] + (None, held[5])
+    unnamed = replace(held, leaf_id=None)
     near = SimpleNamespace(leaf_id=None, point=(0.42, 0.0, 1.28 + 0.5 * SAME_LEAF_M))
     far = SimpleNamespace(leaf_id=None, point=(0.42, 0.0, 1.28 + 2.0 * SAME_LEAF_M))
     assert GraspLeaf._same_leaf(near, unnamed)

@@ -10,6 +10,7 @@ frame's depth; without one, straight ahead of the grasp point.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -46,6 +47,27 @@ MAX_LIFT_RAD = 1.2
 SAME_LEAF_M = 0.06
 #: Turn of the approach within the leaf's plane per consecutive failed attempt [rad].
 RETRY_TURNS_RAD = (0.0, 0.5, -0.5, 1.0)
+
+
+@dataclass(frozen=True)
+class HeldLeaf:
+    """A leaf GraspLeaf lifted and the hand still holds.
+
+    Attributes:
+        target: Key of the truss it was lifted for (id, rounded position).
+        point: Grasp point [m].
+        hinge: Estimated hinge [m].
+        angle: Lift about the hinge so far [rad].
+        leaf_id: The perceiver's id of the leaf, or None.
+        lifted_to: Where the last lift took the grasp point [m].
+    """
+
+    target: tuple[Any, ...]
+    point: tuple[float, ...]
+    hinge: tuple[float, ...]
+    angle: float
+    leaf_id: str | None
+    lifted_to: tuple[float, ...]
 
 
 def _turn_about(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
@@ -140,10 +162,8 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         self.lift_angle = float(lift_angle)
         self.grip_width = float(grip_width)
         self.speed = float(speed)
-        #: While the hand holds the leaf this node lifted: (target key, grasp point,
-        #: hinge, lift angle so far [rad], leaf id or None, where the lift ended), else
-        #: None.
-        self._held: tuple[Any, ...] | None = None
+        #: The leaf this node lifted while the hand holds it, else None.
+        self._held: HeldLeaf | None = None
 
     def plan(self) -> list[dict[str, Any]]:
         """Q2 on a fresh frame; release a held leaf; grasp; lift."""
@@ -160,17 +180,17 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         if (
             self.bb.holding_leaf
             and held is not None
-            and held[0] == key
-            and held[3] + LIFT_STEP_RAD <= MAX_LIFT_RAD + 1e-9
+            and held.target == key
+            and held.angle + LIFT_STEP_RAD <= MAX_LIFT_RAD + 1e-9
             and self._same_leaf(answer, held)
         ):
             # Q2 points at the leaf the hand still holds from the last attempt: it
             # uncovered some of the cut region but not enough, so turn it further about
             # its hinge instead of letting go and grasping it again (a cut point next to
             # the stem, where the leaf moves least, needs more).
-            angle = held[3] + LIFT_STEP_RAD
-            end = leaf_lift_target(held[1], held[2], angle)
-            self._held = (key, held[1], held[2], angle, held[4], tuple(float(c) for c in end))
+            angle = held.angle + LIFT_STEP_RAD
+            end = leaf_lift_target(held.point, held.hinge, angle)
+            self._held = replace(held, angle=angle, lifted_to=tuple(float(c) for c in end))
             self.feedback_message = f"holding the leaf: lift on to {angle:.2f} rad"
             return [
                 {"arm": self.arm, "action": "lift", "speed": self.speed, "target": rounded(end)}
@@ -225,7 +245,7 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         if self.lift == "hinge":
             end = leaf_lift_target(point, hinge, self.lift_angle)
             lift["target"] = rounded(end)
-            self._held = (
+            self._held = HeldLeaf(
                 key,
                 tuple(point),
                 tuple(hinge),
@@ -240,11 +260,12 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         return plan
 
     @staticmethod
-    def _same_leaf(answer: Any, held: tuple[Any, ...]) -> bool:
+    def _same_leaf(answer: Any, held: HeldLeaf) -> bool:
         """Whether Q2's answer is the leaf held up (same id, or near where the hand is)."""
-        if answer.leaf_id is not None and held[4] is not None:
-            return bool(answer.leaf_id == held[4])
-        return float(np.linalg.norm(np.asarray(answer.point) - np.asarray(held[5]))) < SAME_LEAF_M
+        if answer.leaf_id is not None and held.leaf_id is not None:
+            return bool(answer.leaf_id == held.leaf_id)
+        gap = np.asarray(answer.point) - np.asarray(held.lifted_to)
+        return float(np.linalg.norm(gap)) < SAME_LEAF_M
 
     def on_result(self, primitive: dict[str, Any], result: Any) -> None:
         """Track whether the hand holds the leaf."""

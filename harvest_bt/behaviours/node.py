@@ -55,6 +55,16 @@ class HarvestNode(py_trees.behaviour.Behaviour):
             ) from None
 
     # -------------------------------------------------------------- helpers
+    def _profile(self) -> Any:
+        """The ``profile`` service, or the default robot profile (kept as that service)."""
+        profile = self.services.get("profile")
+        if profile is None:
+            from primitives.profile import RobotProfile
+
+            profile = RobotProfile.default()
+            self.services["profile"] = profile
+        return profile
+
     @property
     def truss_id(self) -> str:
         """Id of the current target, or ""."""

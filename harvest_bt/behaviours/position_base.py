@@ -108,15 +108,6 @@ class PositionBase(PerceivingNode):
         self._rail_goal = 0.0
 
     # ---------------------------------------------------------------- geometry
-    def _profile(self) -> Any:
-        profile = self.services.get("profile")
-        if profile is None:
-            from primitives.profile import RobotProfile
-
-            profile = RobotProfile.default()
-            self.services["profile"] = profile
-        return profile
-
     def _clamp(self, rail: float) -> float:
         lo, hi = self._profile().rail_range
         if self.max_rail is not None:

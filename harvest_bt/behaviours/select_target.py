@@ -15,7 +15,6 @@ position at first). The cheapest becomes ``target``; the rest, in cost order,
 from __future__ import annotations
 
 import math
-from typing import Any
 
 from py_trees import common
 
@@ -50,15 +49,6 @@ class SelectTarget(PerceivingNode):
         self.occlusion_weight = float(occlusion_weight)
         self.distance_weight = float(distance_weight)
         self.margin = float(margin)
-
-    def _profile(self) -> Any:
-        profile = self.services.get("profile")
-        if profile is None:
-            from primitives.profile import RobotProfile
-
-            profile = RobotProfile.default()
-            self.services["profile"] = profile
-        return profile
 
     def reachable(self, position: tuple[float, float, float], rail: float) -> bool:
         """True when every arm in :attr:`arms` reaches ``position`` from rail ``rail``."""

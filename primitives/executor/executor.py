@@ -159,9 +159,13 @@ class Executor:
         self.v_cmd = {a: np.zeros(6) for a in ARMS}
         self.ctx = {a: ArmContext(self, a) for a in ARMS}
         self._fk = mujoco.MjData(model)
-        #: Scratch state and per-arm geom sets of the transit planner (planner.py).
+        #: Per arm, the IK's watched pairs ``(geom, geom, min distance)`` it takes part in.
+        self.arm_pairs: dict[str, list[tuple[int, int, float]]] = {}
+        for a in ARMS:
+            geoms = set(self.ik.arms[a].geoms)
+            self.arm_pairs[a] = [p for p in self.ik.pairs if p[0] in geoms or p[1] in geoms]
+        #: Scratch state and per-arm geom ids of the transit planner (planner.py).
         self.planner_data = mujoco.MjData(model)
-        self.planner_geoms = {a: frozenset(self.ik.arms[a].geoms) for a in ARMS}
         self.planner_arm_geoms = {a: np.array(self.ik.arms[a].geoms, dtype=int) for a in ARMS}
         #: Fruit and rachis geoms (bodies ``plant*/truss*``): kept off a transit's path.
         self.planner_soft_geoms = np.array(
@@ -482,13 +486,18 @@ class Executor:
 
     def arm_blocked(self, arm: str, margin: float = 0.005) -> bool:
         """Whether a watched geom pair of ``arm`` is within the minimum distance + margin."""
-        geoms = set(self.ik.arms[arm].geoms)
+        return self.pairs_within(self.data, arm, margin)
+
+    def pairs_within(self, data: mujoco.MjData, arm: str, margin: float) -> bool:
+        """Whether a watched pair of ``arm`` in ``data`` is within its minimum + ``margin``.
+
+        ``data`` is the simulated state or a scratch configuration (the planner's).
+        """
         fromto = np.empty(6)
-        for a, b, dmin in self.ik.pairs:
-            if a in geoms or b in geoms:
-                limit = dmin + margin
-                if mujoco.mj_geomDistance(self.model, self.data, a, b, limit, fromto) < limit:
-                    return True
+        for a, b, dmin in self.arm_pairs[arm]:
+            limit = dmin + margin
+            if mujoco.mj_geomDistance(self.model, data, a, b, limit, fromto) < limit:
+                return True
         return False
 
     def stop_arm(self, arm: str) -> None:

@@ -28,6 +28,7 @@ from primitives.executor.trajectory import quat_angle
 
 if TYPE_CHECKING:  # pragma: no cover
     from primitives.executor.executor import Executor
+    from primitives.executor.ik import ArmIndex
 
 #: Offline IK iterations per starting posture (each one control period of the IK).
 PLAN_ITERATIONS: int = 220
@@ -86,24 +87,18 @@ class TransitPlan:
 
 def _clear(ex: Executor, data: mujoco.MjData, arm: str, margin: float) -> bool:
     """Whether every watched pair of ``arm`` in ``data`` is beyond its minimum + margin."""
-    geoms = ex.planner_geoms[arm]
-    fromto = np.empty(6)
-    for a, b, dmin in ex.ik.pairs:
-        if a in geoms or b in geoms:
-            if mujoco.mj_geomDistance(ex.model, data, a, b, dmin + margin, fromto) < dmin + margin:
-                return False
-    return True
+    return not ex.pairs_within(data, arm, margin)
 
 
-def _near_limit(idx: object, q: np.ndarray) -> bool:
+def _near_limit(idx: ArmIndex, q: np.ndarray) -> bool:
     """Whether an arm joint of ``q`` is within :data:`PLAN_LIMIT_CLEARANCE_RAD` of its limit.
 
     Such a plan leaves no room for the servos' overshoot or a contact's push (measured:
     wrist_1 planned 0.05 rad inside pi ended 0.017 rad past it).
     """
-    lo, hi = idx.lower, idx.upper  # type: ignore[attr-defined]
     return bool(
-        np.any(q < lo + PLAN_LIMIT_CLEARANCE_RAD) or np.any(q > hi - PLAN_LIMIT_CLEARANCE_RAD)
+        np.any(q < idx.lower + PLAN_LIMIT_CLEARANCE_RAD)
+        or np.any(q > idx.upper - PLAN_LIMIT_CLEARANCE_RAD)
     )
 
 
@@ -113,8 +108,10 @@ def _converge(
     """Run the IK step offline on the full configuration ``q`` (in place)."""
     idx = ex.ik.arms[arm]
     for _ in range(iterations):
-        v = ex.ik.solve(q, {arm: (target, quat)})
-        step = v[idx.dofadr] * ex.ik.dt
+        v = ex.ik.driven_velocity(q, {arm: (target, quat)})
+        if v is None:  # no solution: solve() gives zeros, a step of nothing
+            break
+        step = v * ex.ik.dt
         q[idx.qadr] += step
         if float(np.max(np.abs(step))) < 1e-5:
             break
