@@ -78,6 +78,22 @@ def test_plan_has_every_triple_once_seed_by_seed_with_stable_keys():
     assert {s.key for s in plan} <= longer
 
 
+def test_pools_start_the_longest_episodes_first_and_keep_plan_order_among_equals():
+    from harvest_bt.evaluation.backends import submission_order
+
+    plan = make_plan(2, ["easy", "moderate", "hard"], ["copick"])
+    order = [s.key for s in submission_order(plan)]
+    assert sorted(order) == sorted(s.key for s in plan)  # every episode once
+    assert order == [
+        "moderate/copick/0",
+        "hard/copick/0",
+        "moderate/copick/1",
+        "hard/copick/1",
+        "easy/copick/0",
+        "easy/copick/1",
+    ]
+
+
 def test_methods_map_to_trees_and_perceivers():
     from harvest_bt.behaviours.trees import TREES
 

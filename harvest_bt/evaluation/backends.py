@@ -41,6 +41,26 @@ WORKER_ENV: dict[str, str] = {
 }
 
 
+#: Relative cost of an episode by scene class, for the submission order (measured at
+#: 3e78f9f, copick, 2 workers: easy ~1.4 s, moderate ~2.7 s, hard ~2.5 s of CPU;
+#: ``mixed`` holds one truss of each class).
+EXPECTED_COST: dict[str, float] = {"easy": 1.0, "moderate": 2.0, "hard": 2.0, "mixed": 4.0}
+
+
+def submission_order(specs: Sequence[EpisodeSpec]) -> list[EpisodeSpec]:
+    """The specs with the longest expected episodes first (plan order among equals).
+
+    Longest-first keeps the last minutes of a pool from running one long episode on one
+    worker while the others idle: short episodes fill the tail. Outcomes do not depend
+    on the order (every episode is seeded), and resuming goes by key.
+    """
+
+    def cost(spec: EpisodeSpec) -> float:
+        return EXPECTED_COST.get(spec.difficulty, 2.0) * spec.settings.n_plants
+
+    return sorted(specs, key=cost, reverse=True)
+
+
 def worker_env() -> dict[str, str]:
     """:data:`WORKER_ENV` with the values this process already has kept."""
     return {k: os.environ.get(k, v) for k, v in WORKER_ENV.items()}
@@ -152,7 +172,7 @@ class LocalBackend:
         self.max_tasks_per_child = max_tasks_per_child
 
     def run(self, fn: EpisodeFn, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeOutcome]:
-        """Submit the episodes to the pool; yield outcomes as they complete.
+        """Submit the episodes to the pool, longest first; yield outcomes as they complete.
 
         With ``max_tasks_per_child`` the plan runs in chunks of ``workers *
         max_tasks_per_child`` episodes, each on a fresh pool (Python 3.11's own
@@ -167,7 +187,8 @@ class LocalBackend:
             chunk = self.workers * self.max_tasks_per_child
         with _environment(worker_env()):
             for i in range(0, len(specs), chunk):
-                yield from self._run_pool(fn, specs[i : i + chunk])
+                # each pool's tail is its own: order within the chunk
+                yield from self._run_pool(fn, submission_order(specs[i : i + chunk]))
 
     def _run_pool(self, fn: EpisodeFn, specs: Sequence[EpisodeSpec]) -> Iterator[EpisodeOutcome]:
         pool = ProcessPoolExecutor(
@@ -262,7 +283,7 @@ class RayBackend:
         started = self._init()
         try:
             remote = ray.remote(num_cpus=1, max_retries=0)(call_episode)
-            queue = list(specs)
+            queue = submission_order(specs)
             window = 2 * self.workers
             pending: dict[Any, EpisodeSpec] = {}
             try:
