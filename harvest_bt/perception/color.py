@@ -53,7 +53,7 @@ from harvest_bt.perception.peduncle import (
     peduncle_prior,
     strand_extension,
 )
-from harvest_bt.perception.segmentation import components, refine, to_hsv
+from harvest_bt.perception.segmentation import components, nonzero, refine, subsample, to_hsv
 from harvest_bt.perception.stems import Stem, find_stems, nearest_stem, world_points
 from harvest_bt.perception.truss_groups import (
     Group,
@@ -92,6 +92,7 @@ class _Crop:
     roi: _Roi | None = None
     cut: _Cut | None = None
     located: dict[Box, Group] = field(default_factory=dict)
+    occ: dict[Box, _Occ] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -262,7 +263,7 @@ class ColorPerceiver:
         )
         if b[2] > b[0] and b[3] > b[1]:
             sub = (slice(b[1], b[3]), slice(b[0], b[2]))
-            vv, uu = np.nonzero(crop.red[sub])
+            vv, uu = nonzero(crop.red[sub])
             if vv.size >= self.config.min_fruit_px:
                 dz = crop.depth[sub][vv, uu]
                 box = (
@@ -308,7 +309,7 @@ class ColorPerceiver:
         if f.trusses is not None:
             return f.trusses
         f.half_hsv, _, red, _, groups = self._detect(
-            obs, obs.rgb[::2, ::2], obs.depth[::2, ::2], 2, (0, 0)
+            obs, subsample(obs.rgb, 2), subsample(obs.depth, 2), 2, (0, 0)
         )
         groups = [g for g in groups if g.pixels >= self.config.min_truss_px]
         refs = []
@@ -364,7 +365,7 @@ class ColorPerceiver:
         labels, blobs = components(m, c.min_peduncle_px)
         if not blobs:
             return None
-        red_top = np.nonzero(roi.red[top : top + 3])[1] if top >= 0 else np.zeros(0)
+        red_top = nonzero(roi.red[top : top + 3])[1] if top >= 0 else np.zeros(0)
         u_top = float(np.mean(red_top)) + roi.box[0] if red_top.size else None
         if u_top is None:
             u_top = 0.5 * (g.box[0] + g.box[2])
@@ -373,7 +374,7 @@ class ColorPerceiver:
         big = [b for b in blobs if b.area >= c.stem_min_share * blobs[0].area]
         for b in big[:6]:
             sub = labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label
-            vv, uu = np.nonzero(sub)
+            vv, uu = nonzero(sub)
             step = max(1, vv.size // 200)
             vv = vv[::step] + b.box[1] + r0 + roi.box[1]
             uu = uu[::step] + b.box[0] + roi.box[0]
@@ -413,9 +414,18 @@ class ColorPerceiver:
         return clip(box, obs.intrinsics.width, obs.intrinsics.height)
 
     def _occ(self, obs: Observation, truss: TrussRef, question: str) -> _Occ:
-        c = self.config
+        """The occlusion of a truss (cached on its crop: Q1 and Q2 share it)."""
         f = self._frame(obs)
         g, crop = self._locate(f, truss, question)
+        hit = crop.occ.get(truss.box)
+        if hit is None:
+            hit = crop.occ[truss.box] = self._measure_occ(obs, f, g, crop, truss, question)
+        return hit
+
+    def _measure_occ(
+        self, obs: Observation, f: _Frame, g: Group, crop: _Crop, truss: TrussRef, question: str
+    ) -> _Occ:
+        c = self.config
         roi = self._roi(crop)
         s = px_per_m(obs, g.depth)
         stem_u = self._stem_u(roi, g, s)
@@ -576,7 +586,7 @@ class ColorPerceiver:
         radius = 0.5 * float(np.hypot(u1 - u0, v1 - v0))
         att = None
         if o.stem_u is not None:
-            vv, uu = np.nonzero(crop)
+            vv, uu = nonzero(crop)
             i = int(np.argmin(np.abs(uu + cx - o.stem_u) + 0.25 * vv))
             att = (float(uu[i]), float(vv[i]))
         gs = leaf_grasp_score(crop, centre, radius, att, self.config.grasp)
@@ -672,7 +682,7 @@ class ColorPerceiver:
         """
         c = self.config
         sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
-        bv, bu = np.nonzero(labels[sub] == b.label)
+        bv, bu = nonzero(labels[sub] == b.label)
         step = max(1, bv.size // 100)
         bv, bu = bv[::step] + b.box[1], bu[::step] + b.box[0]
         q = np.stack([bu, bv], 1).astype(float)
@@ -710,7 +720,7 @@ class ColorPerceiver:
         strand = labels == first
         used = {first}
         reach = c.strand_gap_m * s
-        vv, uu = np.nonzero(strand)
+        vv, uu = nonzero(strand)
         pix = np.stack([uu, vv], 1).astype(float)
         for _ in range(6):
             top_v = float(np.percentile(pix[:, 1], 10))
@@ -736,7 +746,7 @@ class ColorPerceiver:
             for b in near:
                 sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
                 own = labels[sub] == b.label
-                bv, bu = np.nonzero(own)
+                bv, bu = nonzero(own)
                 if bv.size < 4:
                     continue
                 bp = np.stack([bu + b.box[0], bv + b.box[1]], 1).astype(float)
@@ -766,10 +776,10 @@ class ColorPerceiver:
         if f.stems is None:
             obs = f.obs
             if f.half_hsv is None:
-                f.half_hsv = to_hsv(obs.rgb[::2, ::2])
+                f.half_hsv = to_hsv(subsample(obs.rgb, 2))
             hsv = f.half_hsv
             mask = self.config.stem.mask(hsv) & ~self.config.red.mask(hsv)
-            f.stems = find_stems(obs, mask, obs.depth[::2, ::2], 2, self.config.stem_radius_m)
+            f.stems = find_stems(obs, mask, subsample(obs.depth, 2), 2, self.config.stem_radius_m)
         return f.stems
 
     def _stem_axis(
@@ -827,7 +837,7 @@ class ColorPerceiver:
         source = "fallback_offset"
         p = None
         if strand is not None:
-            vv, uu = np.nonzero(strand)
+            vv, uu = nonzero(strand)
             z = roi.depth[vv, uu].astype(float) + c.peduncle_radius_m
             uf = uu + roi.box[0]
             vf = vv + roi.box[1]

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from harvest_bt.perception.color_config import ColorConfig
+from harvest_bt.perception.segmentation import nonzero
 
 
 def kink_fit(
@@ -148,7 +149,7 @@ def strand_extension(
     c = cfg
     if strand is None or int(strand.sum()) < 2 * c.min_peduncle_px:
         return None
-    vv, uu = np.nonzero(strand)
+    vv, uu = nonzero(strand)
     pts = np.stack([uu, vv], 1).astype(float)
     ctr = pts.mean(0)
     _, sv, vt = np.linalg.svd(pts - ctr, full_matrices=False)

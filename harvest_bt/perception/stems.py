@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from harvest_bt.perception.observation import Observation
+from harvest_bt.perception.segmentation import nonzero
 
 
 @dataclass(frozen=True)
@@ -72,7 +73,7 @@ def find_stems(
         bin_m: Histogram cell in [m].
         max_stems: Most stems returned.
     """
-    vv, uu = np.nonzero(mask & (depth > 0))
+    vv, uu = nonzero(mask & (depth > 0))
     if vv.size < min_px:
         return []
     step = max(1, vv.size // 1500)

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from harvest_bt.perception.color_config import ColorConfig
 from harvest_bt.perception.geometry import median, px_per_m
 from harvest_bt.perception.observation import Observation
-from harvest_bt.perception.segmentation import components, refine
+from harvest_bt.perception.segmentation import components, nonzero, refine
 
 Box = tuple[int, int, int, int]
 
@@ -101,7 +101,7 @@ def rachises(
     for b in blobs:
         if np.hypot(b.box[2] - b.box[0], b.box[3] - b.box[1]) < c.rachis_min_m * s_px:
             continue
-        vv, uu = np.nonzero(labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label)
+        vv, uu = nonzero(labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label)
         pts = np.stack([uu + b.box[0], vv + b.box[1]], 1).astype(float)
         ctr = pts.mean(0)
         _, sv, vt = np.linalg.svd(pts - ctr, full_matrices=False)
@@ -186,7 +186,7 @@ def blob_groups(
         sl = (slice(box[1], box[3]), slice(box[0], box[2]))
         mask = np.isin(labels[sl], [blobs[i].label for i in idx])
         for part, pbox in split_by_rachis(cfg, mask, box, strands, scale, obs):
-            vv, uu = np.nonzero(part)
+            vv, uu = nonzero(part)
             if vv.size == 0:
                 continue
             zz = depth[pbox[1] : pbox[3], pbox[0] : pbox[2]][part]
@@ -246,7 +246,7 @@ def fruit_groups(
     # Peaks: local maxima of the distance transform, large enough to be a fruit.
     dil = cv2.dilate(dt, np.ones((5, 5), np.uint8))
     r_floor = max(2.0, c.fruit_min_radius_m * min(s_px))
-    pv, pu = np.nonzero((dt >= dil) & (dt >= r_floor))
+    pv, pu = nonzero((dt >= dil) & (dt >= r_floor))
     order = np.argsort(-dt[pv, pu])
     fruits: list[tuple[float, float, float, int]] = []  # u, v, r_px, blob index
     acc = np.zeros((0, 3))
@@ -324,7 +324,7 @@ def fruit_groups(
     for tid, parts in pixel_truss.items():
         us, vs, ds = [], [], []
         for mask, box in parts:
-            vv, uu = np.nonzero(mask)
+            vv, uu = nonzero(mask)
             us.append(uu + box[0])
             vs.append(vv + box[1])
             ds.append(depth[box[1] : box[3], box[0] : box[2]][mask])
