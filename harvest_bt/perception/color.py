@@ -74,6 +74,8 @@ class _Frame:
     trusses: TrussesAnswer | None = None
     crops: dict[Box, _Crop] = field(default_factory=dict)
     half_hsv: NDArray[np.uint8] | None = None
+    half_depth: NDArray[np.float32] | None = None
+    half_red: NDArray[np.bool_] | None = None
     stems: list[Stem] | None = None
     axes: dict[Box, tuple[float, float, float] | None] = field(default_factory=dict)
 
@@ -182,12 +184,13 @@ class ColorPerceiver:
     def _detect(
         self,
         obs: Observation,
-        rgb: NDArray[np.uint8],
+        hsv: NDArray[np.uint8],
         depth: NDArray[np.float32],
         scale: int,
         origin: tuple[int, int],
         split: bool = True,
         grouped: bool = True,
+        raw: _Frame | None = None,
     ) -> tuple[
         NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_], list[Group]
     ]:
@@ -196,11 +199,14 @@ class ColorPerceiver:
         ``scale`` is the patch's subsampling step and ``origin`` its top-left corner in
         full-resolution pixels; groups come back in full-resolution pixels. ``split``
         splits groups between rachis strands (find_trusses; crops reuse its boxes).
+        ``raw`` keeps the unrefined red mask on the frame (the stem search reuses it).
         """
-        hsv = to_hsv(rgb)
         valid = depth > 0
         k = 3 if scale == 1 else 1
-        red = refine(self.config.red.mask(hsv), k, k + 2) & valid
+        red_raw = self.config.red.mask(hsv)
+        if raw is not None:
+            raw.half_red = red_raw
+        red = refine(red_raw, k, k + 2) & valid
         leafish = self.config.leaf.mask(hsv)
         if not grouped:
             return hsv, valid, red, leafish, []
@@ -234,10 +240,11 @@ class ColorPerceiver:
         if box in f.crops:
             return f.crops[box]
         sl = (slice(box[1], box[3]), slice(box[0], box[2]))
+        depth = np.ascontiguousarray(obs.depth[sl])
         hsv, valid, red, leafish, groups = self._detect(
-            obs, obs.rgb[sl], obs.depth[sl], 1, box[:2], split=False, grouped=False
+            obs, to_hsv(obs.rgb[sl]), depth, 1, box[:2], split=False, grouped=False
         )
-        crop = _Crop(box, hsv, valid, red, groups, obs.depth[sl], leafish)
+        crop = _Crop(box, hsv, valid, red, groups, depth, leafish)
         f.crops[box] = crop
         return crop
 
@@ -308,9 +315,8 @@ class ColorPerceiver:
         f = self._frame(obs)
         if f.trusses is not None:
             return f.trusses
-        f.half_hsv, _, red, _, groups = self._detect(
-            obs, subsample(obs.rgb, 2), subsample(obs.depth, 2), 2, (0, 0)
-        )
+        hsv, depth = self._half(f)
+        _, _, red, _, groups = self._detect(obs, hsv, depth, 2, (0, 0), raw=f)
         groups = [g for g in groups if g.pixels >= self.config.min_truss_px]
         refs = []
         for k, g in enumerate(groups):
@@ -771,15 +777,21 @@ class ColorPerceiver:
             pix = np.concatenate([pix, pick_pix])
         return strand
 
+    def _half(self, f: _Frame) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
+        """HSV and depth of the frame subsampled by two (cached per frame)."""
+        if f.half_hsv is None or f.half_depth is None:
+            f.half_hsv = to_hsv(subsample(f.obs.rgb, 2))
+            f.half_depth = subsample(f.obs.depth, 2)
+        return f.half_hsv, f.half_depth
+
     def _stems(self, f: _Frame) -> list[Stem]:
         """Stems seen in depth in the whole frame (subsampled by two), cached per frame."""
         if f.stems is None:
-            obs = f.obs
-            if f.half_hsv is None:
-                f.half_hsv = to_hsv(subsample(obs.rgb, 2))
-            hsv = f.half_hsv
-            mask = self.config.stem.mask(hsv) & ~self.config.red.mask(hsv)
-            f.stems = find_stems(obs, mask, subsample(obs.depth, 2), 2, self.config.stem_radius_m)
+            hsv, depth = self._half(f)
+            if f.half_red is None:
+                f.half_red = self.config.red.mask(hsv)
+            mask = self.config.stem.mask(hsv) & ~f.half_red
+            f.stems = find_stems(f.obs, mask, depth, 2, self.config.stem_radius_m)
         return f.stems
 
     def _stem_axis(

@@ -80,17 +80,14 @@ def to_hsv(rgb: NDArray[np.uint8]) -> NDArray[np.uint8]:
 def subsample(image: NDArray[np.generic], step: int) -> NDArray[np.generic]:
     """Every ``step``-th pixel of every ``step``-th row, contiguous: ``image[::step, ::step]``.
 
-    OpenCV's nearest-neighbour resize picks the same pixels about four times faster
-    than numpy's strided copy (0.09 vs 0.37 ms for a 640x480 RGB frame).
+    For colour images OpenCV's nearest-neighbour resize picks the same pixels about
+    four times faster than numpy's strided copy (0.09 vs 0.37 ms CPU for a 640x480 RGB
+    frame); single-channel images are copied by numpy (faster there).
     """
     h, w = image.shape[:2]
-    if step == 1:
-        return np.ascontiguousarray(image)
-    size = ((w + step - 1) // step, (h + step - 1) // step)
-    out = cv2.resize(image, size, interpolation=cv2.INTER_NEAREST)
-    if out.shape[:2] != (size[1], size[0]) or (w % step or h % step):
-        return np.ascontiguousarray(image[::step, ::step])
-    return out
+    if step > 1 and image.ndim == 3 and h % step == 0 and w % step == 0:
+        return cv2.resize(image, (w // step, h // step), interpolation=cv2.INTER_NEAREST)
+    return np.ascontiguousarray(image[::step, ::step])
 
 
 def nonzero(mask: NDArray[np.generic]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
@@ -113,6 +110,8 @@ def refine(mask: Mask, open_px: int = 3, close_px: int = 5) -> Mask:
         open_px: Diameter of the opening kernel in [px]; 0 or 1 skips it.
         close_px: Diameter of the closing kernel in [px]; 0 or 1 skips it.
     """
+    if open_px <= 1 and close_px <= 1:
+        return mask.astype(bool)
     m = mask.astype(np.uint8)
     if open_px > 1:
         k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (open_px, open_px))

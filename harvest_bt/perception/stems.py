@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from harvest_bt.perception.geometry import median
 from harvest_bt.perception.observation import Observation
 from harvest_bt.perception.segmentation import nonzero
 
@@ -103,7 +104,8 @@ def find_stems(
         centre = lo + (np.array([i, j]) - 1 + 0.5) * bin_m
         near = alive & (np.linalg.norm(xy - centre, axis=1) < 2.0 * bin_m)
         if near.any():
-            centre = np.median(xy[near], axis=0)
+            sel = xy[near]
+            centre = np.array([median(sel[:, 0]), median(sel[:, 1])])
             near = alive & (np.linalg.norm(xy - centre, axis=1) < 2.0 * bin_m)
         if near.sum() >= min_px:
             centre = _circle_centre(pts[near, :2], centre, radius_m)
@@ -116,7 +118,7 @@ def find_stems(
         zs = pts[near, 2]
         if float(np.ptp(zs)) < min_height_m:
             continue
-        spread = float(np.median(np.linalg.norm(xy[near] - centre, axis=1)))
+        spread = median(np.linalg.norm(xy[near] - centre, axis=1))
         stems.append(
             Stem(
                 (float(centre[0]), float(centre[1])),
@@ -143,7 +145,7 @@ def _circle_centre(
         n = np.maximum(np.sqrt((d * d).sum(1)), 1e-9)
         res = n - radius_m
         if it == 0:
-            keep = np.abs(res) <= 3.0 * max(float(np.median(np.abs(res))), 1e-4)
+            keep = np.abs(res) <= 3.0 * max(median(np.abs(res)), 1e-4)
         j = -d[keep] / n[keep, None]
         r = res[keep]
         # 2x2 normal equations solved in closed form (np.linalg.solve costs more here).
