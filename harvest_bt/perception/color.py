@@ -728,6 +728,7 @@ class ColorPerceiver:
         reach = c.strand_gap_m * s
         vv, uu = nonzero(strand)
         pix = np.stack([uu, vv], 1).astype(float)
+        pieces: dict[int, Any] = {}
         for _ in range(6):
             top_v = float(np.percentile(pix[:, 1], 10))
             upper = pix[pix[:, 1] <= top_v + reach]
@@ -750,22 +751,30 @@ class ColorPerceiver:
             z_top = median(roi.depth[top[:, 1], top[:, 0]])
             pick, pick_gap, pick_pix = None, reach, None
             for b in near:
-                sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
-                own = labels[sub] == b.label
-                bv, bu = nonzero(own)
-                if bv.size < 4:
+                piece = pieces.get(b.label)
+                if piece is None:
+                    piece = pieces[b.label] = self._piece(roi, labels, b)
+                if piece is None:
+                    continue  # too small, or compact: a calyx on a fruit, not strand
+                bp, few, direction, bz = piece
+                # Only points of the strand's top within pick_gap of the piece's box can
+                # come nearer than pick_gap (the same minimum, fewer pairs).
+                flo, fhi = few.min(0) - pick_gap, few.max(0) + pick_gap
+                cand = upper[
+                    (upper[:, 0] > flo[0])
+                    & (upper[:, 0] < fhi[0])
+                    & (upper[:, 1] > flo[1])
+                    & (upper[:, 1] < fhi[1])
+                ]
+                if not len(cand):
                     continue
-                bp = np.stack([bu + b.box[0], bv + b.box[1]], 1).astype(float)
-                few = bp[:: max(1, len(bp) // 100)]
-                gap = float(np.sqrt(((few[:, None, :] - upper[None]) ** 2).sum(-1).min()))
+                du = few[:, None, 0] - cand[None, :, 0]
+                dv = few[:, None, 1] - cand[None, :, 1]
+                gap = float(np.sqrt((du * du + dv * dv).min()))
                 if gap >= pick_gap:
                     continue
-                _, sv, bvt = np.linalg.svd(few - few.mean(0), full_matrices=False)
-                if sv[1] > 0.5 * sv[0]:
-                    continue  # compact: a calyx on a fruit, not a piece of strand
-                if abs(float(bvt[0] @ axis)) < np.cos(c.strand_gap_angle):
+                if abs(float(direction @ axis)) < np.cos(c.strand_gap_angle):
                     continue  # across the strand: a calyx's rim, not its continuation
-                bz = median(roi.depth[sub][own])
                 if abs(bz - z_top) < c.strand_gap_depth_m:
                     pick, pick_gap, pick_pix = b, gap, bp
             if pick is None:
@@ -776,6 +785,26 @@ class ColorPerceiver:
             )
             pix = np.concatenate([pix, pick_pix])
         return strand
+
+    @staticmethod
+    def _piece(
+        roi: _Roi, labels: NDArray[np.int32], b: Any
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float] | None:
+        """A strand piece's pixels, its subsample, image direction and median depth.
+
+        None when it has fewer than 4 pixels or is compact (a calyx, not strand).
+        """
+        sub = (slice(b.box[1], b.box[3]), slice(b.box[0], b.box[2]))
+        own = labels[sub] == b.label
+        bv, bu = nonzero(own)
+        if bv.size < 4:
+            return None
+        bp = np.stack([bu + b.box[0], bv + b.box[1]], 1).astype(float)
+        few = bp[:: max(1, len(bp) // 100)]
+        _, sv, bvt = np.linalg.svd(few - few.mean(0), full_matrices=False)
+        if sv[1] > 0.5 * sv[0]:
+            return None
+        return bp, few, bvt[0], median(roi.depth[sub][own])
 
     def _half(self, f: _Frame) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
         """HSV and depth of the frame subsampled by two (cached per frame)."""

@@ -229,11 +229,17 @@ def fruit_groups(
     """
     c = cfg
     ou, ov = origin
-    m8 = red.astype(np.uint8)
-    dt = cv2.distanceTransform(m8, cv2.DIST_L2, 3)
     labels, blobs = components(red, max(1, c.min_fruit_px // (scale * scale)))
     if not blobs:
         return []
+    # The distance transform and its peaks on the red pixels' bounding box only, with a
+    # margin of background (the same values: all pixels outside it are background).
+    x0, y0, w0, h0 = cv2.boundingRect(red.view(np.uint8) if red.dtype == bool else red)
+    pad = 3
+    x0, y0 = max(0, x0 - pad), max(0, y0 - pad)
+    x1, y1 = min(red.shape[1], x0 + w0 + 2 * pad), min(red.shape[0], y0 + h0 + 2 * pad)
+    m8 = red[y0:y1, x0:x1].astype(np.uint8)
+    dt = cv2.distanceTransform(m8, cv2.DIST_L2, 3)
     zs = [
         median(
             depth[b.box[1] : b.box[3], b.box[0] : b.box[2]][
@@ -248,11 +254,12 @@ def fruit_groups(
     r_floor = max(2.0, c.fruit_min_radius_m * min(s_px))
     pv, pu = nonzero((dt >= dil) & (dt >= r_floor))
     order = np.argsort(-dt[pv, pu])
+    pv, pu = pv + y0, pu + x0
     fruits: list[tuple[float, float, float, int]] = []  # u, v, r_px, blob index
     acc = np.zeros((0, 3))
     blob_of = {b.label: i for i, b in enumerate(blobs)}
     for i in order:
-        u, v, r = float(pu[i]), float(pv[i]), float(dt[pv[i], pu[i]])
+        u, v, r = float(pu[i]), float(pv[i]), float(dt[pv[i] - y0, pu[i] - x0])
         if len(acc) and bool(
             (np.hypot(acc[:, 0] - u, acc[:, 1] - v) < 0.9 * np.maximum(acc[:, 2], r)).any()
         ):
