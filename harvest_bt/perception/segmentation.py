@@ -153,8 +153,13 @@ def components(mask: Mask, min_area: int = 1) -> tuple[NDArray[np.int32], list[B
     cols = np.flatnonzero(m.any(0))
     r0, c0 = int(rows[0]), int(cols[0])
     sub = m[r0 : int(rows[-1]) + 1, c0 : int(cols[-1]) + 1]
-    # On the bounding crop only: sparse masks label several times faster.
-    n, sub_labels, stats, cents = cv2.connectedComponentsWithStats(sub, connectivity=8)
+    # On the bounding crop only: sparse masks label several times faster; 16-bit labels
+    # (the same labels, twice as fast) whenever they cannot overflow.
+    h, w = sub.shape
+    ltype = cv2.CV_16U if ((h + 1) // 2) * ((w + 1) // 2) < 65535 else cv2.CV_32S
+    n, sub_labels, stats, cents = cv2.connectedComponentsWithStatsWithAlgorithm(
+        sub, 8, ltype, cv2.CCL_DEFAULT
+    )
     labels[r0 : r0 + sub.shape[0], c0 : c0 + sub.shape[1]] = sub_labels
     # Only the kept components become Blobs (noise leaves many specks), largest first.
     keep = np.flatnonzero(stats[1:, 4] >= min_area) + 1

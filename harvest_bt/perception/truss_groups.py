@@ -116,7 +116,14 @@ def rachises(
     for ln in lines:
         for mg in merged:
             a, b = mg[3][:: max(1, len(mg[3]) // 150)], ln[3][:: max(1, len(ln[3]) // 150)]
-            gap = float(np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1).min()))
+            # The boxes' distance bounds the points' from below: no pairs when it is
+            # already too far to join.
+            box_gap = np.maximum(0.0, np.maximum(a.min(0) - b.max(0), b.min(0) - a.max(0)))
+            gap = (
+                float(np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1).min()))
+                if float(np.hypot(*box_gap)) < join
+                else join
+            )
             if gap < join or all(
                 float(np.abs((q[3] - p[1]) @ np.array([-p[2][1], p[2][0]])).mean()) < tol
                 for p, q in ((mg, ln), (ln, mg))
