@@ -44,7 +44,7 @@ from harvest_bt.perception.answers import (
 )
 from harvest_bt.perception.color_config import ColorConfig
 from harvest_bt.perception.errors import PerceptionError
-from harvest_bt.perception.geometry import backproject, median, px_per_m
+from harvest_bt.perception.geometry import backproject, median, percentile, px_per_m
 from harvest_bt.perception.grasp_score import leaf_grasp_score
 from harvest_bt.perception.observation import Observation
 from harvest_bt.perception.peduncle import (
@@ -730,7 +730,7 @@ class ColorPerceiver:
         pix = np.stack([uu, vv], 1).astype(float)
         pieces: dict[int, Any] = {}
         for _ in range(6):
-            top_v = float(np.percentile(pix[:, 1], 10))
+            top_v = percentile(pix[:, 1], 10)
             upper = pix[pix[:, 1] <= top_v + reach]
             upper = upper[:: max(1, len(upper) // 200)]
             lo, hi = upper.min(0) - reach, upper.max(0) + reach

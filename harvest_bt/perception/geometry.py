@@ -32,6 +32,33 @@ def median(values: NDArray[np.floating]) -> float:
     return 0.5 * (float(s[lo]) + float(s[hi]))
 
 
+def percentile(values: NDArray[np.floating], q: float) -> float:
+    """The ``q``-th percentile, as ``np.percentile`` (linear method) but without its overhead.
+
+    The same arithmetic as numpy's (its interpolation from the nearer neighbour), so
+    the same result, in a fraction of ``np.percentile``'s ~50-100 us a call.
+
+    Args:
+        values: A non-empty array of any shape, without NaN.
+        q: Percentile in [0, 100].
+    """
+    a = np.asarray(values, dtype=float).ravel()
+    n = a.size
+    if n == 0:
+        raise ValueError("percentile of an empty array")
+    if not 0.0 <= q <= 100.0:
+        raise ValueError(f"percentile: q must be in [0, 100], got {q}")
+    vi = (n - 1) * (q / 100.0)
+    if vi >= n - 1:
+        return float(a.max())
+    lo = int(np.floor(vi))
+    s = np.sort(a) if n < 256 else np.partition(a, (lo, lo + 1))
+    x0, x1 = float(s[lo]), float(s[lo + 1])
+    t = vi - lo
+    d = x1 - x0
+    return x1 - d * (1.0 - t) if t >= 0.5 else x0 + d * t
+
+
 def window_depth(
     depth: NDArray[np.float32],
     u: float,

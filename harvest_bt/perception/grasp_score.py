@@ -95,7 +95,9 @@ def leaf_grasp_score(
     if not leaf_mask.any():
         raise ValueError("leaf_grasp_score: the leaf mask is empty")
     h, wd = leaf_mask.shape
-    vv, uu = np.mgrid[0:h, 0:wd].astype(np.float32)
+    # Pixel coordinates as a row and a column, broadcast (no full-size grids).
+    vv = np.arange(h, dtype=np.float32)[:, None]
+    uu = np.arange(wd, dtype=np.float32)[None, :]
     dist = cv2.distanceTransform(leaf_mask.astype(np.uint8), cv2.DIST_L2, 5)
     d_hidden = np.hypot(uu - hidden_center[0], vv - hidden_center[1])
     near = np.exp(-np.maximum(0.0, d_hidden - hidden_radius_px) / w.sigma_px)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -73,9 +74,13 @@ class Observation:
         p_cam = np.array([(u - k.cx) * depth / k.fx, (v - k.cy) * depth / k.fy, depth, 1.0])
         return (self.cam_to_world @ p_cam)[:3]
 
+    @cached_property
+    def world_to_cam(self) -> NDArray[np.float64]:
+        """The 4x4 inverse of ``cam_to_world`` (computed once per frame)."""
+        return np.linalg.inv(self.cam_to_world)
+
     def world_to_pixel(self, point: NDArray[np.float64]) -> tuple[float, float, float]:
         """Project a world point to (u, v, depth) in [px, px, m]."""
-        world_to_cam = np.linalg.inv(self.cam_to_world)
-        p = world_to_cam @ np.append(np.asarray(point, dtype=float), 1.0)
+        p = self.world_to_cam @ np.append(np.asarray(point, dtype=float), 1.0)
         k = self.intrinsics
         return (k.fx * p[0] / p[2] + k.cx, k.fy * p[1] / p[2] + k.cy, float(p[2]))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from harvest_bt.perception.geometry import median
+from harvest_bt.perception.geometry import median, percentile
 from harvest_bt.perception.observation import Observation
 from harvest_bt.perception.segmentation import nonzero
 
@@ -91,7 +91,8 @@ def find_stems(
     flat = (cells[:, 0] + 1) * shape[1] + cells[:, 1] + 1
     hist = np.bincount(flat, minlength=shape[0] * shape[1]).reshape(shape).astype(float)
     # 3x3 box sum: a stem's votes straddle cell borders.
-    pad = np.pad(hist, 1)
+    pad = np.zeros((shape[0] + 2, shape[1] + 2))  # np.pad(hist, 1), without its overhead
+    pad[1:-1, 1:-1] = hist
     box = sum(pad[i : i + shape[0], j : j + shape[1]] for i in range(3) for j in range(3))
     alive = np.ones(len(xy), bool)
     stems: list[Stem] = []
@@ -188,7 +189,7 @@ def nearest_stem(
     best = None
     for st in stems:
         hd = np.linalg.norm(pts[:, :2] - np.asarray(st.xy), axis=1)
-        d = float(np.percentile(hd, quantile))
+        d = percentile(hd, quantile)
         if best is None or d < best[1]:
             best = (st, d)
     if best is None or best[1] > reach_m:
