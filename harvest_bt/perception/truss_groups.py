@@ -95,13 +95,22 @@ def rachises(
     m = ped & ~in_leaf & (depth > 0)
     labels, blobs = components(m, max(4, c.min_peduncle_px // scale))
     few = depth[::8, ::8]
-    zs = float(np.median(few[few > 0])) if (few > 0).any() else 0.6
+    few = few[few > 0]
+    zs = _np_median(few) if few.size else 0.6
     s_px = px_per_m(obs, zs) / scale
     lines = []
     for b in blobs:
         if np.hypot(b.box[2] - b.box[0], b.box[3] - b.box[1]) < c.rachis_min_m * s_px:
             continue
-        vv, uu = nonzero(labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label)
+        own = labels[b.box[1] : b.box[3], b.box[0] : b.box[2]] == b.label
+        # The shape test below from the blob's moments first (most pieces fail it),
+        # the pixels and their principal axes only for those that pass.
+        sv0, sv1 = _moment_axes(own)
+        if sv1 > 0.25 * sv0 * (1 + 1e-6) or 4.0 * sv0 / np.sqrt(b.area) < (
+            c.rachis_min_m * s_px * (1 - 1e-6)
+        ):
+            continue
+        vv, uu = nonzero(own)
         pts = np.stack([uu + b.box[0], vv + b.box[1]], 1).astype(float)
         ctr = pts.mean(0)
         _, sv, vt = np.linalg.svd(pts - ctr, full_matrices=False)
@@ -134,6 +143,23 @@ def rachises(
         else:
             merged.append(ln)
     return labels, [(mg[0], mg[1], mg[2]) for mg in merged]
+
+
+def _np_median(values: NDArray[np.floating]) -> float:
+    """``np.median`` of a 1D array without NaN, in the array's own precision, faster."""
+    n = values.size
+    lo, hi = (n - 1) // 2, n // 2
+    s = np.partition(values, (lo, hi))
+    return float((s[lo] + s[hi]) / 2)
+
+
+def _moment_axes(mask: NDArray[np.bool_]) -> tuple[float, float]:
+    """Singular values of a mask's centred pixel coordinates, from its image moments."""
+    mo = cv2.moments(mask.view(np.uint8), binaryImage=True)
+    sxx, syy, sxy = mo["mu20"], mo["mu02"], mo["mu11"]
+    mid = 0.5 * (sxx + syy)
+    r = float(np.hypot(0.5 * (sxx - syy), sxy))
+    return float(np.sqrt(max(mid + r, 0.0))), float(np.sqrt(max(mid - r, 0.0)))
 
 
 def blob_groups(
