@@ -180,6 +180,47 @@ def test_fast_ik_matches_mink_solve_ik():
         assert np.any(np.abs(fast) > 1e-3)
 
 
+@pytest.mark.parametrize("scene", ["robot", "default"])
+def test_collision_candidates_cover_every_pair_in_range(scene):
+    """The mj_collision candidate search proposes every watched pair within its detection
+    distance (measured with mj_geomDistance), on random arm configurations and rails."""
+    if scene == "robot":
+        model, data = robot_only()
+        ex = Executor(model, data)
+    else:
+        _, ex = _default_scene_executor()
+        model, data = ex.model, ex.data
+    ik, limit = ex.ik, ex.ik.collision_limit
+    d = ik.configuration.data
+    rng = np.random.default_rng(5)
+    ft = np.empty(6)
+    in_range = 0
+    for k in range(150):
+        d.qpos[:] = data.qpos
+        for arm in ("left", "right"):
+            idx = ik.arms[arm]
+            # Around home (most pairs near) or anywhere in range (arms crossing).
+            spread = 0.6 if k % 2 else 3.0
+            q = data.qpos[idx.qadr] + rng.uniform(-spread, spread, 6)
+            d.qpos[idx.qadr] = np.clip(q, idx.lower, idx.upper)
+        d.qpos[ex._rail_q] = rng.uniform(-0.3, 0.3)
+        mujoco.mj_kinematics(model, d)
+        for arms in ({"left", "right"}, {"left"}, {"right"}):
+            limit.set_driven(frozenset(arms))
+            sel = limit._sel
+            found = set(limit.candidates(d))
+            for i, (a, b) in enumerate(sel.pairs):
+                dist = mujoco.mj_geomDistance(model, d, a, b, sel.detect_list[i], ft)
+                if dist < sel.detect_list[i]:
+                    in_range += 1
+                    assert i in found, (k, arms, model.geom(a).name, model.geom(b).name, dist)
+            # The bit encoding proposes watched pairs only (no pair to filter out).
+            watched = {(a, b) for a, b, _ in ik.pairs}
+            for g1, g2 in d.contact.geom[: d.ncon].tolist():
+                assert (min(g1, g2), max(g1, g2)) in watched, (g1, g2)
+    assert in_range > 500, in_range
+
+
 def test_busy_arm_and_invalid_primitive_raise():
     model, data = robot_only()
     ex = Executor(model, data)

@@ -82,9 +82,11 @@ SOLVER = "daqp"
 _EYE6 = np.eye(6)
 _JOINT_STEP_W2 = JOINT_STEP_COST * JOINT_STEP_COST
 _EYE6_W2 = _EYE6 * _JOINT_STEP_W2
-#: Added to each pair's detection distance in the broad phase [m]: the box test then
-#: passes every pair it passed as ``|a - b| - (ha + hb) < d`` whatever the rounding.
-_BROADPHASE_SLACK_M = 1e-9
+#: Added to the largest detection distance for the contact margin of the candidate
+#: search [m]: a pair just inside its detection distance still gives a contact whatever
+#: the collision routines' tolerances (their distance may differ from
+#: ``mj_geomDistance``'s by ~1e-6 m).
+_CANDIDATE_SLACK_M = 1e-3
 
 
 def _narrowed(model: mujoco.MjModel, arms: Mapping[str, ArmIndex]) -> mujoco.MjModel:
@@ -321,6 +323,88 @@ def collision_pairs(
     return out
 
 
+def candidate_model(
+    model: mujoco.MjModel, pairs: Sequence[tuple[int, int]], margin: float
+) -> mujoco.MjModel:
+    """A copy of ``model`` whose collision pipeline proposes the watched pairs only.
+
+    The copy's ``contype``/``conaffinity`` bits encode the pair list: geoms with the
+    same set of partners form a class, and each pair of classes that is watched gets a
+    bit of its own (set in one class's ``contype`` and the other's ``conaffinity``), so
+    :func:`mujoco.mj_collision` on it tests exactly the watched pairs (every other geom
+    gets no bits). The parent filter and the exclude list are off, every contact margin
+    is ``margin``, and boxes watched against boxes become capsules that contain them: a
+    pair closer than ``margin`` yields at least one contact. With more
+    than 32 class pairs every watched geom collides with every other (a superset: the
+    caller filters). Kinematics are the model's own; only collision fields differ.
+    Candidates are only proposed: the caller measures each with ``mj_geomDistance``.
+
+    Args:
+        model: The scene's model.
+        pairs: Watched geom id pairs.
+        margin: Contact margin of every pair [m] (at least the largest detection
+            distance).
+    """
+    q = copy.deepcopy(model)
+    partners: dict[int, set[int]] = {}
+    for a, b in pairs:
+        partners.setdefault(int(a), set()).add(int(b))
+        partners.setdefault(int(b), set()).add(int(a))
+    classes: dict[frozenset[int], int] = {}
+    geom_class = {g: classes.setdefault(frozenset(p), len(classes)) for g, p in partners.items()}
+    class_pairs = sorted({tuple(sorted((geom_class[a], geom_class[b]))) for a, b in pairs})
+    contype = np.zeros(model.ngeom, dtype=np.int64)
+    conaffinity = np.zeros(model.ngeom, dtype=np.int64)
+    if len(class_pairs) <= 32:
+        bit_ct: dict[int, int] = {}
+        bit_ca: dict[int, int] = {}
+        for k, (ca_, cb_) in enumerate(class_pairs):
+            bit_ct[ca_] = bit_ct.get(ca_, 0) | (1 << k)
+            bit_ca[cb_] = bit_ca.get(cb_, 0) | (1 << k)
+        for g, c in geom_class.items():
+            contype[g] = bit_ct.get(c, 0)
+            conaffinity[g] = bit_ca.get(c, 0)
+    else:  # pragma: no cover - no scene of the project has that many
+        for g in geom_class:
+            contype[g] = conaffinity[g] = 1
+    # Stored as C ints (bit 31 wraps to the sign bit, the same bits).
+    q.geom_contype[:] = contype.astype(np.uint32).view(np.int32)
+    q.geom_conaffinity[:] = conaffinity.astype(np.uint32).view(np.int32)
+    q.body_contype[:] = 0
+    q.body_conaffinity[:] = 0
+    for g in geom_class:
+        b = int(model.geom_bodyid[g])
+        q.body_contype[b] |= q.geom_contype[g]
+        q.body_conaffinity[b] |= q.geom_conaffinity[g]
+    # MuJoCo's box-box routine misses some separated pairs well inside the margin
+    # (measured: a claw 23 mm from the torso gave no contact at any margin), so of each
+    # watched box-box pair the smaller box becomes the capsule about its z axis that
+    # contains it (same centre and frame): a looser test, never a missed pair (checked
+    # in tests/test_executor.py, as are the other shape pairs).
+    boxes = {g for g in geom_class if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX}
+    capsules: set[int] = set()
+    for a, b in pairs:
+        if a in boxes and b in boxes and not {a, b} & capsules:
+            capsules.add(min((a, b), key=lambda g: float(model.geom_rbound[g])))
+    for g in capsules:
+        hx, hy, hz = (float(v) for v in model.geom_size[g])
+        r = float(np.hypot(hx, hy))
+        q.geom_type[g] = mujoco.mjtGeom.mjGEOM_CAPSULE
+        q.geom_size[g] = [r, hz, 0.0]
+        q.geom_aabb[g] = [*model.geom_aabb[g, :3], r, r, hz + r]
+        q.geom_rbound[g] = hz + r
+    q.geom_margin[:] = margin
+    q.geom_gap[:] = 0.0
+    q.opt.o_margin = margin
+    q.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_OVERRIDE
+    q.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
+    q.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    q.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    if q.nexclude:
+        q.exclude_signature[:] = 0  # world with itself: never a candidate
+    return q
+
+
 class PairCollisionLimit(mink.CollisionAvoidanceLimit):
     """mink's collision-avoidance limit over an explicit pair list, per-pair distances.
 
@@ -363,6 +447,15 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         self._ft2 = np.empty(6)
         self._pair_arms = list(pair_arms)
         self._active = np.ones(len(self._pairs), dtype=bool)
+        #: The model whose collision pipeline proposes candidate pairs (see
+        #: :func:`candidate_model`): every pair closer than its detection distance
+        #: (plus :data:`_CANDIDATE_SLACK_M`) gives at least one contact there.
+        self.candidate_model = candidate_model(
+            model,
+            [tuple(p) for p in self._pairs],
+            float(np.max(self._detect, initial=0.0)) + _CANDIDATE_SLACK_M,
+        )
+        self._ngeom = int(model.ngeom)
         self._driven_cache: dict[frozenset[str], _DrivenPairs] = {}
         self._sel = self._driven_pairs(frozenset(ARMS))
         self._bodies = model.geom_bodyid.tolist()
@@ -372,40 +465,44 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         self._fromto_2 = self._fromto[3:]  # ... and on the second
 
     def _driven_pairs(self, arms: frozenset[str]) -> _DrivenPairs:
-        """The pairs involving ``arms``, with the broad-phase arrays over their geoms."""
+        """The pairs involving ``arms``, indexed by their geoms."""
         sel = self._driven_cache.get(arms)
         if sel is None:
             mask = np.array([bool(pa & arms) for pa in self._pair_arms], dtype=bool)
             idx = np.flatnonzero(mask)
-            pairs = self._pairs[idx]
-            geoms, inverse = np.unique(pairs.reshape(-1), return_inverse=True)
-            inverse = inverse.reshape(-1, 2)
-            c = self.model.geom_aabb[geoms, :3]
-            rows = np.arange(len(idx))
-            diff = np.zeros((len(idx), len(geoms)))
-            diff[rows, inverse[:, 0]] = 1.0
-            diff[rows, inverse[:, 1]] = -1.0
+            ng = self._ngeom
+            index: dict[int, int] = {}
+            for k, (a, b) in enumerate(self._pairs[idx].tolist()):
+                index[a * ng + b] = index[b * ng + a] = k
             sel = _DrivenPairs(
                 mask=mask,
-                geoms=geoms,
-                diff=diff,
-                incidence=np.abs(diff),
-                aabb_c=c.copy(),
-                offset=bool(np.any(c != 0.0)),
-                aabb_h=self.model.geom_aabb[geoms, 3:].copy(),
-                detect=self._detect[idx].copy(),
-                pairs=[(int(a), int(b)) for a, b in pairs],
+                pairs=[(int(a), int(b)) for a, b in self._pairs[idx]],
+                index=index,
                 detect_list=[float(x) for x in self._detect[idx]],
                 dmin_list=[float(x) for x in self._dmin[idx]],
-                first=(3 * inverse[None, :, 0] + np.arange(3)[:, None]).reshape(-1),
-                second=(3 * inverse[None, :, 1] + np.arange(3)[:, None]).reshape(-1),
-                detect3=np.tile(self._detect[idx] + _BROADPHASE_SLACK_M, 3),
-                abs_rot=np.empty((len(geoms), 9)),
-                half=np.empty((len(geoms), 3)),
-                near=np.empty((3, len(idx)), dtype=bool),
             )
             self._driven_cache[arms] = sel
         return sel
+
+    def candidates(self, data: mujoco.MjData) -> list[int]:
+        """Indices (into the driven pairs, ascending) of the pairs that may be in range.
+
+        One :func:`mujoco.mj_collision` of :attr:`candidate_model` on ``data`` (its
+        kinematics computed): its broad, mid and narrow phases in C replace a box test
+        per pair. Overwrites ``data``'s contacts.
+        """
+        mujoco.mj_collision(self.candidate_model, data)
+        ncon = data.ncon
+        if not ncon:
+            return []
+        index = self._sel.index
+        ng = self._ngeom
+        found = set()
+        for g1, g2 in data.contact.geom[:ncon].tolist():
+            k = index.get(g1 * ng + g2)
+            if k is not None:
+                found.add(k)
+        return sorted(found)
 
     def set_driven(self, arms: frozenset[str]) -> None:
         """Evaluate only the pairs that involve one of ``arms``."""
@@ -430,8 +527,8 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
     ) -> tuple[np.ndarray, np.ndarray]:
         """Constraint rows ``(G, h)`` over the dof columns ``cols`` (None: every dof).
 
-        A broad phase (world boxes of the geoms farther apart than the detection
-        distance) skips most pairs before ``mj_geomDistance``. With ``measured`` (the
+        The candidates come from one ``mj_collision`` (:meth:`candidates`); each is
+        then measured with ``mj_geomDistance``, as mink does. With ``measured`` (the
         simulated state, which lags the commanded one), a pair's margin is the smaller
         of its commanded and measured distances, so a servo lag cannot eat it.
         """
@@ -440,26 +537,7 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         sel = self._sel
         if not len(sel.pairs):
             return np.zeros((0, ncol)), np.zeros(0)
-        # Broad phase: world axis-aligned boxes of the geoms (from their local boxes).
-        # (``take`` rather than fancy indexing: a few times cheaper on these sizes; the
-        # per-pair arrays are axis-major, so the test over the 3 axes is an elementwise
-        # reduction, not one along a short last axis.)
-        g = sel.geoms
-        rot = data.geom_xmat.take(g, axis=0)
-        centre = data.geom_xpos.take(g, axis=0)
-        if sel.offset:
-            centre += np.einsum("gij,gj->gi", rot.reshape(-1, 3, 3), sel.aabb_c)
-        np.abs(rot, out=sel.abs_rot)
-        half = np.einsum("gij,gj->gi", sel.abs_rot.reshape(-1, 3, 3), sel.aabb_h, out=sel.half)
-        # Per axis and pair: |centre a - centre b| < half a + half b + detection distance.
-        c, h = centre.reshape(-1), half.reshape(-1)
-        gap = c.take(sel.first)
-        gap -= c.take(sel.second)
-        reach = h.take(sel.first)
-        reach += h.take(sel.second)
-        reach += sel.detect3
-        np.less(np.abs(gap, out=gap), reach, out=sel.near.reshape(-1))
-        near = np.logical_and.reduce(sel.near, axis=0).nonzero()[0].tolist()
+        near = self.candidates(data)
         if not near:
             return np.zeros((0, ncol)), np.zeros(0)
         rows, ub = [], []
@@ -539,43 +617,17 @@ class _DrivenPairs:
 
     Attributes:
         mask: Which of all pairs involve a driven arm.
-        geoms: Geom ids those pairs use.
-        diff: (pairs, geoms) +1 at a pair's first geom, -1 at its second.
-        incidence: ``abs(diff)``.
-        aabb_c: Local bounding-box centres of ``geoms`` [m].
-        offset: Whether any of those centres is off the geom's origin.
-        aabb_h: Local bounding-box half sizes of ``geoms`` [m].
-        detect: Detection distance of each pair [m].
         pairs: The pairs' geom ids.
-        detect_list: ``detect`` as Python floats.
+        index: ``g1 * ngeom + g2`` (either order) to the pair's index in ``pairs``.
+        detect_list: Detection distance of each pair [m].
         dmin_list: Minimum distance of each pair (with the tracking margin) [m].
-        first: Per axis and pair (axis-major), the flat index of the pair's first geom
-            in a (geoms, 3) array; ``second`` likewise for its second geom.
-        second: See ``first``.
-        detect3: ``detect`` per axis and pair (axis-major), plus
-            :data:`_BROADPHASE_SLACK_M` [m].
-        abs_rot: Scratch (geoms, 9): absolute world rotation matrices.
-        half: Scratch (geoms, 3): world bounding-box half sizes [m].
-        near: Scratch (3, pairs): per axis, whether the boxes are within reach.
     """
 
     mask: np.ndarray
-    geoms: np.ndarray
-    diff: np.ndarray
-    incidence: np.ndarray
-    aabb_c: np.ndarray
-    offset: bool
-    aabb_h: np.ndarray
-    detect: np.ndarray
     pairs: list[tuple[int, int]]
+    index: dict[int, int]
     detect_list: list[float]
     dmin_list: list[float]
-    first: np.ndarray
-    second: np.ndarray
-    detect3: np.ndarray
-    abs_rot: np.ndarray
-    half: np.ndarray
-    near: np.ndarray
 
 
 @dataclass(frozen=True)
