@@ -11,14 +11,16 @@ the default noise model, and ask the perceiver. Scored per ripe truss:
   pose, 3D error (mm) against the manifest; easy and moderate as seen; hard with the
   truss's occluding leaves hidden from the render (their geom group switched off),
   standing in for the lifted leaf;
-- latency per answer (rendering excluded).
+- latency per answer (rendering excluded): wall time, main-thread CPU time
+  (``time.thread_time``, the figure that compares versions on a shared machine) and
+  process CPU time (with OpenCV's worker threads), per question.
 
 Latency is timed per answer in the order the tree asks (find_trusses, then per truss
 occlusion, leaf point, cut point), so answers after the first on a frame reuse its
 per-frame work; ``--cold`` times every answer as the first on its frame.
 
 Usage: ``python benchmarks/bench_perception.py --seeds 50 [--perceiver color|oracle]
-[--plants N] [--cold] [--json out.json]``.
+[--plants N] [--cold] [--cv-threads N] [--json out.json]``.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import cv2  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -86,6 +89,7 @@ def run(
             "cut_sources": {},
             "ratios": [],
             "cpu": {},
+            "pcpu": {},
         }
         for seed in range(first_seed, first_seed + seeds):
             try:
@@ -103,16 +107,17 @@ def run(
             true_pose = cam.renderer.cam_to_world(data)
             seg, _ = cam.renderer.segmentation(data)
 
-            def timed(q, fn, *a, lat=r["lat"], cpu=r["cpu"]):
+            def timed(q, fn, *a, lat=r["lat"], cpu=r["cpu"], pcpu=r["pcpu"]):
                 # A perceiver keeps per-frame work between questions on one frame (as the
                 # tree asks them: find_trusses, then occlusion, leaf point, cut point);
                 # cold drops it so each answer is timed as if it were the first.
                 if cold:
                     getattr(fn.__self__, "forget", lambda: None)()
-                t0, c0 = time.perf_counter(), time.thread_time()
+                t0, c0, p0 = time.perf_counter(), time.thread_time(), time.process_time()
                 out = fn(*a)
                 lat.setdefault(q, []).append((time.perf_counter() - t0) * 1e3)
                 cpu.setdefault(q, []).append((time.thread_time() - c0) * 1e3)
+                pcpu.setdefault(q, []).append((time.process_time() - p0) * 1e3)
                 return out
 
             found = timed("find_trusses", perceiver.find_trusses, obs)
@@ -218,9 +223,15 @@ def summarise(rows: dict) -> dict:
     lat = [x for r in rows.values() for v in r["lat"].values() for x in v]
     cpu = [x for r in rows.values() for v in r["cpu"].values() for x in v]
     per_q: dict[str, list[float]] = {}
+    per_q_cpu: dict[str, list[float]] = {}
+    per_q_pcpu: dict[str, list[float]] = {}
     for r in rows.values():
         for q, v in r["lat"].items():
             per_q.setdefault(q, []).extend(v)
+        for q, v in r["cpu"].items():
+            per_q_cpu.setdefault(q, []).extend(v)
+        for q, v in r["pcpu"].items():
+            per_q_pcpu.setdefault(q, []).extend(v)
     ln = sum(r["leaf_n"] for r in rows.values())
     out["all"] = {
         "occlusion_precision": tp / (tp + fp) if tp + fp else None,
@@ -239,6 +250,13 @@ def summarise(rows: dict) -> dict:
         "latency_by_question_mean_p95_ms": {
             q: (float(np.mean(v)), float(np.percentile(v, 95))) for q, v in per_q.items()
         },
+        "cpu_by_question_mean_p95_ms": {
+            q: (float(np.mean(v)), float(np.percentile(v, 95))) for q, v in per_q_cpu.items()
+        },
+        "process_cpu_by_question_mean_p95_ms": {
+            q: (float(np.mean(v)), float(np.percentile(v, 95))) for q, v in per_q_pcpu.items()
+        },
+        "answers_timed": {q: len(v) for q, v in per_q.items()},
         "load_average": os.getloadavg()[0],
     }
     return out
@@ -275,12 +293,19 @@ def table(s: dict) -> str:
         f"{_f(a['latency_median_ms'], '{:.2f}')} ms, p95 {_f(a['latency_p95_ms'], '{:.2f}')} ms"
         f" (thread CPU time mean {_f(a['cpu_mean_ms'], '{:.2f}')} ms, median "
         f"{_f(a['cpu_median_ms'], '{:.2f}')} ms, p95 {_f(a['cpu_p95_ms'], '{:.2f}')} ms); "
-        "per question mean/p95 "
-        + ", ".join(
-            f"{q} {m:.2f}/{p:.2f}" for q, (m, p) in a["latency_by_question_mean_p95_ms"].items()
-        )
-        + f"; load average {a['load_average']:.1f} (other processes share the CPUs)"
+        f"load average {a['load_average']:.1f} at the end (other processes share the CPUs)"
     )
+    lines.append(
+        "\nper question, ms mean / p95 (n): wall | main-thread CPU | process CPU (with "
+        "OpenCV's worker threads)"
+    )
+    for q, (m, p) in a["latency_by_question_mean_p95_ms"].items():
+        cm, cp = a["cpu_by_question_mean_p95_ms"][q]
+        pm, pp = a["process_cpu_by_question_mean_p95_ms"][q]
+        lines.append(
+            f"  {q:17s} {m:5.2f} / {p:5.2f} ({a['answers_timed'][q]}) | {cm:5.2f} / {cp:5.2f}"
+            f" | {pm:5.2f} / {pp:5.2f}"
+        )
     return "\n".join(lines)
 
 
@@ -293,15 +318,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--cold", action="store_true", help="time every answer without the per-frame cache"
     )
+    ap.add_argument(
+        "--cv-threads", type=int, help="cv2.setNumThreads (default: OpenCV's own choice)"
+    )
     ap.add_argument("--json", help="write the summary here")
     args = ap.parse_args(argv)
     if args.seeds < 1:
         ap.error("--seeds must be >= 1")
+    if args.cv_threads is not None:
+        cv2.setNumThreads(args.cv_threads)
     t0 = time.time()
+    load0 = os.getloadavg()[0]
     s = summarise(run(args.seeds, args.perceiver, args.first_seed, args.plants, args.cold))
+    s["all"]["load_average_start"] = load0
+    s["all"]["cv_threads"] = cv2.getNumThreads()
     print(
         f"perceiver {args.perceiver}, {args.seeds} seeds per class, {args.plants} plant(s) per"
-        f" scene, noise on, 640x480, answers timed {'cold' if args.cold else 'with the cache'}"
+        f" scene, noise on, 640x480, answers timed {'cold' if args.cold else 'with the cache'},"
+        f" OpenCV threads {cv2.getNumThreads()}, load average {load0:.1f} at the start"
     )
     print(table(s))
     for diff in DIFFICULTIES:
