@@ -8,14 +8,14 @@ and names the primitive and the contacts of every violation.
 
 Measured before the executor's commands yielded to pushes (oracle moderate seeds 0-7):
 seeds 0, 2, 5 and 6 went over the bound (4.4x, 8.2x, 1.95x, 8.5x), always while an arm
-touched a truss; ``python -m harvest_bt.faults.joint_speed --seeds 0-7`` measures it.
+touched a truss; with a held arm yielding, 3.4x, 3.3x, 1.5x; with the servo window and
+the push governor of ``primitives.executor.compliance`` (moving arms too), see the README
+robustness table. ``python -m harvest_bt.faults.joint_speed --seeds 0-7`` measures it.
 """
 
 from __future__ import annotations
 
 import os
-
-import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -48,17 +48,15 @@ def test_a_held_truss_pushed_by_the_other_hand_does_not_snap_the_held_arm():
     assert left == [], [v.line() for v in left]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "executor: a moving arm pushed back by a contact keeps its command (seed 0: the right "
-        "hand's finger on the held truss on its way home leaves right/wrist_2 0.2 rad behind, "
-        "then 3.4x its speed limit when it slides off). Letting the command yield to within "
-        "0.05-0.10 rad fixed it but the cutter could then no longer push a fruit aside "
-        "(test_front_approach_cuts_the_default_scenes_trusses[0] ends 146 mm short)."
-    ),
-)
 def test_whole_episode_with_truss_contacts_keeps_the_joint_speed_bound():
-    """Moderate seed 0, every joint, every period."""
+    """Moderate seed 0, every joint, every period, both arms moving through trusses.
+
+    The right hand's finger on the held truss on its way home used to leave
+    right/wrist_2 0.2 rad behind its command, then snap back at 3.4x its speed limit
+    when it slid off; the servo window (``primitives.executor.compliance``) keeps the
+    servo target near the measured joint, so the freed joint catches up at its limit.
+    """
     watch, result = measure(0, "moderate", "oracle", max_sim_time_s=90.0)
+    assert [t["outcome"] for t in result.report.to_json()["trusses"]] == ["harvested"]
+    assert watch.lag_onsets, "the truss no longer pushes an arm off its command: no test"
     assert watch.worst()[1] <= QPOS_STEP_MARGIN, [v.line() for v in watch.violations]

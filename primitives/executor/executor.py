@@ -34,6 +34,7 @@ import numpy as np
 from primitives.exceptions import HarvestBTError, InvalidCommandFileError, InvalidPrimitiveError
 from primitives.executor.actions import RUNNERS, Action
 from primitives.executor.arm import ArmContext, quat_from_matrix
+from primitives.executor.compliance import PushGovernor, servo_window
 from primitives.executor.contacts import ContactMonitor
 from primitives.executor.holds import HoldManager
 from primitives.executor.ik import ARMS, MIN_DISTANCE_M, DualArmIK
@@ -221,6 +222,10 @@ class Executor:
         self._track_bound = {a: TRACKING_BOUND_PERIODS * self._step_max[a] for a in ARMS}
         # Arms whose servo targets have not yet reached their held command.
         self._ctrl_settling = dict.fromkeys(ARMS, False)
+        # Servo targets stay near the measured joints; pushed arms slow down
+        # (primitives.executor.compliance).
+        self._speed_limit = {a: self.joint_speed_limit(a) for a in ARMS}
+        self.push = {a: PushGovernor() for a in ARMS}
         self._bundles: dict[tuple[str, ...], _ArmBundle] = {}
         # Hold everything where it is: the arms' and tools' current commands.
         for a in ARMS:
@@ -669,6 +674,7 @@ class Executor:
             if arm in moving:
                 continue
             self.v_cmd[arm] = np.zeros(6)
+            self.push[arm].relax()
             # A held arm yields to a push: its command stays within HOLD_YIELD_RAD of
             # where the joints are, so a contact that pushed it cannot leave a wound-up
             # servo that snaps the joint back at several times its speed limit once the
@@ -680,16 +686,19 @@ class Executor:
             if not np.array_equal(yielded, self.q_cmd[arm]):
                 self.q_cmd[arm] = yielded
                 self._ctrl_settling[arm] = True
-            if self._ctrl_settling[arm]:
+            acts = self.ik.arms[arm].actuators
+            lead, limit = self._lead[arm], self._speed_limit[arm]
+            ctrl = self.data.ctrl[acts]
+            if self._ctrl_settling[arm] or np.any(servo_window(ctrl, qm, lead, limit) != ctrl):
                 # Held: its servo target goes on to the held command (no lead), at
                 # most at the speed limit.
-                acts = self.ik.arms[arm].actuators
                 want = np.minimum(
                     np.maximum(self.q_cmd[arm], self._ctrl_lo[arm]), self._ctrl_hi[arm]
                 )
                 prev = self.data.ctrl[acts]
                 dmax = self._step_max[arm]
                 ctrl = np.minimum(np.maximum(want, prev - dmax), prev + dmax)
+                ctrl = servo_window(ctrl, qm, lead, limit)
                 self.data.ctrl[acts] = ctrl
                 self._ctrl_settling[arm] = bool(np.any(np.abs(ctrl - want) > 1e-12))
 
@@ -713,6 +722,12 @@ class Executor:
         # The command may not run more than the tracking bound ahead of the measured
         # joint (it is never pulled back: a step only shrinks).
         qm = self.data.qpos.take(b.qadr)
+        qv = self.data.qvel.take(b.dofadr)
+        for k, arm in enumerate(moving):
+            j = slice(6 * k, 6 * k + 6)
+            step[j] *= self.push[arm].update(
+                qm[j] - q_old[j], qv[j], b.bound[j], b.step_max[j] / dt
+            )
         step = np.minimum(
             np.maximum(step, np.minimum(qm - b.bound - q_old, 0.0)),
             np.maximum(qm + b.bound - q_old, 0.0),
@@ -726,6 +741,7 @@ class Executor:
         want = q_new + b.lead * qd
         prev = self.data.ctrl.take(b.actuators)
         ctrl = np.minimum(np.maximum(want, prev - b.step_max), prev + b.step_max)
+        ctrl = servo_window(ctrl, qm, b.lead, b.step_max / dt)
         self.data.ctrl.put(b.actuators, np.minimum(np.maximum(ctrl, b.ctrl_lo), b.ctrl_hi))
         for k, arm in enumerate(moving):
             self.q_cmd[arm] = q_new[6 * k : 6 * k + 6]
