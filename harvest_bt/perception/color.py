@@ -53,7 +53,15 @@ from harvest_bt.perception.peduncle import (
     peduncle_prior,
     strand_extension,
 )
-from harvest_bt.perception.segmentation import components, nonzero, refine, subsample, to_hsv
+from harvest_bt.perception.segmentation import (
+    BandMasks,
+    BandTable,
+    components,
+    nonzero,
+    refine,
+    subsample,
+    to_hsv,
+)
 from harvest_bt.perception.stems import Stem, find_stems, nearest_stem, world_points
 from harvest_bt.perception.truss_groups import (
     Group,
@@ -73,9 +81,8 @@ class _Frame:
     obs: Observation
     trusses: TrussesAnswer | None = None
     crops: dict[Box, _Crop] = field(default_factory=dict)
-    half_hsv: NDArray[np.uint8] | None = None
+    half: BandMasks | None = None
     half_depth: NDArray[np.float32] | None = None
-    half_red: NDArray[np.bool_] | None = None
     stems: list[Stem] | None = None
     axes: dict[Box, tuple[float, float, float] | None] = field(default_factory=dict)
 
@@ -85,7 +92,7 @@ class _Crop:
     """A crop of the frame around a truss: HSV, valid depth, red mask, red groups."""
 
     box: Box
-    hsv: NDArray[np.uint8]
+    bands: BandMasks
     valid: NDArray[np.bool_]
     red: NDArray[np.bool_]
     groups: list[Group]
@@ -151,6 +158,10 @@ class ColorPerceiver:
     def __init__(self, config: ColorConfig | None = None) -> None:
         self.config = config or ColorConfig()
         self._frame_cache: _Frame | None = None
+        c = self.config
+        bands = tuple(dict.fromkeys((c.red, c.leaf, c.peduncle, c.stem, *c.not_leaf)))
+        # Every band's mask of an image in one pass (bands past eight: one pass each).
+        self._bands = BandTable(bands[:8])
 
     def __repr__(self) -> str:
         return f"ColorPerceiver({self.config!r})"
@@ -184,41 +195,36 @@ class ColorPerceiver:
     def _detect(
         self,
         obs: Observation,
-        hsv: NDArray[np.uint8],
+        bands: BandMasks,
         depth: NDArray[np.float32],
         scale: int,
         origin: tuple[int, int],
         split: bool = True,
         grouped: bool = True,
-        raw: _Frame | None = None,
-    ) -> tuple[
-        NDArray[np.uint8], NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_], list[Group]
-    ]:
-        """HSV, valid depth, red mask, leaf-band mask and red groups of an image patch.
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_], list[Group]]:
+        """Valid depth, red mask, leaf-band mask and red groups of an image patch.
 
         ``scale`` is the patch's subsampling step and ``origin`` its top-left corner in
         full-resolution pixels; groups come back in full-resolution pixels. ``split``
         splits groups between rachis strands (find_trusses; crops reuse its boxes).
-        ``raw`` keeps the unrefined red mask on the frame (the stem search reuses it).
         """
         valid = depth > 0
         k = 3 if scale == 1 else 1
-        red_raw = self.config.red.mask(hsv)
-        if raw is not None:
-            raw.half_red = red_raw
-        red = refine(red_raw, k, k + 2) & valid
-        leafish = self.config.leaf.mask(hsv)
+        red = refine(bands[self.config.red], k, k + 2) & valid
+        leafish = bands[self.config.leaf]
         if not grouped:
-            return hsv, valid, red, leafish, []
+            return valid, red, leafish, []
+        ped = bands[self.config.peduncle]
+        hsv = bands.hsv
         if self.config.grouping == "fruits":
-            strands = rachises(self.config, obs, hsv, leafish, depth, scale) if split else None
+            strands = rachises(self.config, obs, hsv, leafish, depth, scale, ped) if split else None
             groups = fruit_groups(self.config, obs, red, depth, scale, origin, strands)
         else:
-            strands = rachises(self.config, obs, hsv, leafish, depth, scale) if split else None
+            strands = rachises(self.config, obs, hsv, leafish, depth, scale, ped) if split else None
             groups = blob_groups(
                 self.config, obs, red, depth, scale, origin, red | leafish, strands
             )
-        return hsv, valid, red, leafish, groups
+        return valid, red, leafish, groups
 
     def _crop(self, f: _Frame, truss: TrussRef) -> _Crop:
         """The crop around a truss's box: generous enough for the region and the leaf."""
@@ -241,10 +247,11 @@ class ColorPerceiver:
             return f.crops[box]
         sl = (slice(box[1], box[3]), slice(box[0], box[2]))
         depth = np.ascontiguousarray(obs.depth[sl])
-        hsv, valid, red, leafish, groups = self._detect(
-            obs, to_hsv(obs.rgb[sl]), depth, 1, box[:2], split=False, grouped=False
+        bands = self._bands.masks(to_hsv(obs.rgb[sl]))
+        valid, red, leafish, groups = self._detect(
+            obs, bands, depth, 1, box[:2], split=False, grouped=False
         )
-        crop = _Crop(box, hsv, valid, red, groups, depth, leafish)
+        crop = _Crop(box, bands, valid, red, groups, depth, leafish)
         f.crops[box] = crop
         return crop
 
@@ -293,12 +300,12 @@ class ColorPerceiver:
         if crop.roi is not None:
             return crop.roi
         c = self.config
-        hsv = crop.hsv
-        ped = c.peduncle.mask(hsv) & ~crop.red
-        stem = c.stem.mask(hsv) & ~crop.red
+        bands = crop.bands
+        ped = bands[c.peduncle] & ~crop.red
+        stem = bands[c.stem] & ~crop.red
         other = np.zeros_like(ped)
         for band in c.not_leaf:
-            other |= band.mask(hsv)
+            other |= bands[band]
         leaf = refine(crop.leafish & ~ped & ~stem & ~other, 3, 5)
         crop.roi = _Roi(crop.box, leaf, ped & ~leaf, stem, crop.depth, crop.valid, crop.red)
         return crop.roi
@@ -315,8 +322,8 @@ class ColorPerceiver:
         f = self._frame(obs)
         if f.trusses is not None:
             return f.trusses
-        hsv, depth = self._half(f)
-        _, _, red, _, groups = self._detect(obs, hsv, depth, 2, (0, 0), raw=f)
+        bands, depth = self._half(f)
+        _, red, _, groups = self._detect(obs, bands, depth, 2, (0, 0))
         groups = [g for g in groups if g.pixels >= self.config.min_truss_px]
         refs = []
         for k, g in enumerate(groups):
@@ -385,7 +392,11 @@ class ColorPerceiver:
             vv = vv[::step] + b.box[1] + r0 + roi.box[1]
             uu = uu[::step] + b.box[0] + roi.box[0]
             if np.ptp(vv) >= 4:
-                slope, icpt = np.polyfit(vv, uu, 1)
+                # Least-squares line u(v), closed form (as np.polyfit(vv, uu, 1), faster).
+                vm, um = float(vv.mean()), float(uu.mean())
+                dv = vv - vm
+                slope = float(dv @ (uu - um)) / float(dv @ dv)
+                icpt = um - slope * vm
             else:
                 slope, icpt = 0.0, float(np.mean(uu))
             u_at = float(slope * v_at + icpt)
@@ -806,20 +817,18 @@ class ColorPerceiver:
             return None
         return bp, few, bvt[0], median(roi.depth[sub][own])
 
-    def _half(self, f: _Frame) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
-        """HSV and depth of the frame subsampled by two (cached per frame)."""
-        if f.half_hsv is None or f.half_depth is None:
-            f.half_hsv = to_hsv(subsample(f.obs.rgb, 2))
+    def _half(self, f: _Frame) -> tuple[BandMasks, NDArray[np.float32]]:
+        """Band masks and depth of the frame subsampled by two (cached per frame)."""
+        if f.half is None or f.half_depth is None:
+            f.half = self._bands.masks(to_hsv(subsample(f.obs.rgb, 2)))
             f.half_depth = subsample(f.obs.depth, 2)
-        return f.half_hsv, f.half_depth
+        return f.half, f.half_depth
 
     def _stems(self, f: _Frame) -> list[Stem]:
         """Stems seen in depth in the whole frame (subsampled by two), cached per frame."""
         if f.stems is None:
-            hsv, depth = self._half(f)
-            if f.half_red is None:
-                f.half_red = self.config.red.mask(hsv)
-            mask = self.config.stem.mask(hsv) & ~f.half_red
+            bands, depth = self._half(f)
+            mask = bands[self.config.stem] & ~bands[self.config.red]
             f.stems = find_stems(f.obs, mask, depth, 2, self.config.stem_radius_m)
         return f.stems
 

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from harvest_bt.perception.color_config import ColorConfig
+from harvest_bt.perception.geometry import median
 from harvest_bt.perception.segmentation import nonzero
 
 
@@ -36,7 +37,8 @@ def kink_fit(
         return None
     idx = np.flatnonzero(keep)
     keep = idx[:: max(1, len(idx) // 300)]  # enough for a hinge; the batch costs O(n)
-    horiz = np.median(rel[keep] / hd[keep, None], axis=0)
+    unit = rel[keep] / hd[keep, None]
+    horiz = np.array([median(unit[:, 0]), median(unit[:, 1])])
     horiz /= np.linalg.norm(horiz)
     sd = rel[keep] @ horiz
     zz = pts[keep, 2]
@@ -94,11 +96,12 @@ def near_stem_fit(
     keep = (hd > c.stem_radius_m) & (hd < c.peduncle_zone_m)
     if keep.sum() < c.min_peduncle_px:
         return None
-    horiz = np.median(rel[keep] / hd[keep, None], axis=0)
+    unit = rel[keep] / hd[keep, None]
+    horiz = np.array([median(unit[:, 0]), median(unit[:, 1])])
     horiz /= np.linalg.norm(horiz)
     sd = rel[keep] @ horiz
     zz = pts[keep, 2]
-    sm, zm = float(np.median(sd)), float(np.median(zz))
+    sm, zm = median(sd), median(zz)
     var = float(((sd - sm) ** 2).sum())
     slope = float(((sd - sm) * (zz - zm)).sum() / var) if var > 1e-8 else 0.0
     lo, hi = c.peduncle_tilt_range

@@ -80,15 +80,18 @@ def rachises(
     leafish: NDArray[np.bool_],
     depth: NDArray[np.float32],
     scale: int,
+    ped: NDArray[np.bool_] | None = None,
 ) -> tuple[NDArray[np.int32], list[tuple[int, NDArray[np.float64], NDArray[np.float64]]]]:
     """Long peduncle/rachis strands outside leaves, pieces on one line merged.
 
     Returns the label image and, per strand, its label, centroid and unit
     direction (patch pixels). A strand split by a fruit in front is one rachis
-    when each piece lies on the other's line.
+    when each piece lies on the other's line. ``ped`` is the peduncle band's mask of
+    ``hsv`` when the caller has it.
     """
     c = cfg
-    ped = c.peduncle.mask(hsv)
+    if ped is None:
+        ped = c.peduncle.mask(hsv)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
     leaf = refine(leafish & ~ped, 3 if scale == 1 else 1, 0)
     in_leaf = cv2.dilate(leaf.astype(np.uint8), k) > 0
