@@ -160,6 +160,10 @@ class Executor:
         self.v_cmd = {a: np.zeros(6) for a in ARMS}
         self.ctx = {a: ArmContext(self, a) for a in ARMS}
         self._fk = mujoco.MjData(model)
+        # Per arm: qpos addresses of the joints between the world and the arm, and the
+        # home tool position for their last values (see _home_tcp).
+        self._upstream_qadr: dict[str, np.ndarray] = {}
+        self._home_tcp_cache: dict[str, tuple[bytes, np.ndarray]] = {}
         #: Per arm, the IK's watched pairs ``(geom, geom, min distance)`` it takes part in.
         self.arm_pairs: dict[str, list[tuple[int, int, float]]] = {}
         for a in ARMS:
@@ -619,11 +623,27 @@ class Executor:
         )
 
     def _home_tcp(self, arm: str) -> np.ndarray:
+        """Tool position of the arm at its home joints [m], the rest of the robot as it is.
+
+        It depends on the joints between the world and the arm (rail, waist) only:
+        cached for their current values (polls of a running ``home`` ask every period).
+        """
+        upstream = self._upstream_qadr.get(arm)
+        if upstream is None:
+            upstream = self._upstream_qadr[arm] = _upstream_qadr(
+                self.model, self.model.site_bodyid[self.ik.arms[arm].site], self.ik.arms[arm]
+            )
+        key = self.data.qpos.take(upstream).tobytes()
+        cached = self._home_tcp_cache.get(arm)
+        if cached is not None and cached[0] == key:
+            return cached[1]
         fk = self._fk
         fk.qpos[:] = self.data.qpos
         fk.qpos[self.ik.arms[arm].qadr] = self.home_q[arm]
         mujoco.mj_kinematics(self.model, fk)
-        return fk.site_xpos[self.ik.arms[arm].site].copy()
+        tcp = fk.site_xpos[self.ik.arms[arm].site].copy()
+        self._home_tcp_cache[arm] = (key, tcp)
+        return tcp
 
     def _command(self) -> None:
         """One IK solve for every arm that moves this period, then the actuator commands.
@@ -825,6 +845,21 @@ def _velocity_limits(model: mujoco.MjModel) -> dict[str, float]:
             "name='velocity_limit/<joint>'> elements (see harvest_bt/scene/robot.py)"
         )
     return out
+
+
+def _upstream_qadr(model: mujoco.MjModel, body: int, arm: Any) -> np.ndarray:
+    """The qpos addresses of the joints of ``body``'s ancestors that are not the arm's own."""
+    own = set(int(j) for j in arm.joints)
+    out = []
+    b = int(body)
+    while b > 0:
+        for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]):
+            if j not in own:
+                adr = int(model.jnt_qposadr[j])
+                width = {0: 7, 1: 4}.get(int(model.jnt_type[j]), 1)  # free, ball, else 1
+                out.extend(range(adr, adr + width))
+        b = int(model.body_parentid[b])
+    return np.array(sorted(out), dtype=int)
 
 
 def _robot_bodies(model: mujoco.MjModel) -> set[int]:
