@@ -81,6 +81,7 @@ class _Frame:
     obs: Observation
     trusses: TrussesAnswer | None = None
     crops: dict[Box, _Crop] = field(default_factory=dict)
+    crop_boxes: dict[Any, Box] = field(default_factory=dict)
     half: BandMasks | None = None
     half_depth: NDArray[np.float32] | None = None
     stems: list[Stem] | None = None
@@ -228,23 +229,13 @@ class ColorPerceiver:
 
     def _crop(self, f: _Frame, truss: TrussRef) -> _Crop:
         """The crop around a truss's box: generous enough for the region and the leaf."""
-        obs = f.obs
-        k = obs.intrinsics
-        z = obs.world_to_pixel(np.asarray(truss.position, float))[2]
-        s = px_per_m(obs, z if z > 0.05 else 0.6)
-        b = truss.box
-        box = clip(
-            (
-                int(b[0] - 0.10 * s),
-                int(b[1] - 0.14 * s),
-                int(b[2] + 0.10 * s),
-                int(min(b[3], b[1] + 0.12 * s) + 0.03 * s),
-            ),
-            k.width,
-            k.height,
-        )
+        key = (truss.box, truss.position)
+        box = f.crop_boxes.get(key)
+        if box is None:
+            box = f.crop_boxes[key] = self._crop_box(f.obs, truss)
         if box in f.crops:
             return f.crops[box]
+        obs = f.obs
         sl = (slice(box[1], box[3]), slice(box[0], box[2]))
         depth = np.ascontiguousarray(obs.depth[sl])
         bands = self._bands.masks(to_hsv(obs.rgb[sl]))
@@ -254,6 +245,23 @@ class ColorPerceiver:
         crop = _Crop(box, bands, valid, red, groups, depth, leafish)
         f.crops[box] = crop
         return crop
+
+    @staticmethod
+    def _crop_box(obs: Observation, truss: TrussRef) -> Box:
+        k = obs.intrinsics
+        z = obs.world_to_pixel(np.asarray(truss.position, float))[2]
+        s = px_per_m(obs, z if z > 0.05 else 0.6)
+        b = truss.box
+        return clip(
+            (
+                int(b[0] - 0.10 * s),
+                int(b[1] - 0.14 * s),
+                int(b[2] + 0.10 * s),
+                int(min(b[3], b[1] + 0.12 * s) + 0.03 * s),
+            ),
+            k.width,
+            k.height,
+        )
 
     def _locate(self, f: _Frame, truss: TrussRef, question: str) -> tuple[Group, _Crop]:
         """The truss at full resolution: the red pixels of its crop inside its box.

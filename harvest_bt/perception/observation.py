@@ -81,6 +81,7 @@ class Observation:
 
     def world_to_pixel(self, point: NDArray[np.float64]) -> tuple[float, float, float]:
         """Project a world point to (u, v, depth) in [px, px, m]."""
-        p = self.world_to_cam @ np.append(np.asarray(point, dtype=float), 1.0)
+        x, y, z = (float(c) for c in np.asarray(point, dtype=float).reshape(3))
+        p = self.world_to_cam @ np.array([x, y, z, 1.0])
         k = self.intrinsics
         return (k.fx * p[0] / p[2] + k.cx, k.fy * p[1] / p[2] + k.cy, float(p[2]))
