@@ -44,7 +44,13 @@ from harvest_bt.perception.answers import (
 )
 from harvest_bt.perception.color_config import ColorConfig
 from harvest_bt.perception.errors import PerceptionError
-from harvest_bt.perception.geometry import backproject, median, percentile, px_per_m
+from harvest_bt.perception.geometry import (
+    backproject,
+    elongation,
+    median,
+    percentile,
+    px_per_m,
+)
 from harvest_bt.perception.grasp_score import leaf_grasp_score
 from harvest_bt.perception.observation import Observation
 from harvest_bt.perception.peduncle import (
@@ -711,8 +717,7 @@ class ColorPerceiver:
         step = max(1, bv.size // 100)
         bv, bu = bv[::step] + b.box[1], bu[::step] + b.box[0]
         q = np.stack([bu, bv], 1).astype(float)
-        sv = np.linalg.svd(q - q.mean(0), compute_uv=False)
-        if sv[1] >= 0.5 * sv[0]:
+        if elongation(q - q.mean(0), 0.5) is not True:
             return False  # compact: a calyx, not a strand
         z = roi.depth[bv, bu].astype(float) + c.peduncle_radius_m
         pts = world_points(obs, q[:, 0] + roi.box[0], q[:, 1] + roi.box[1], z)

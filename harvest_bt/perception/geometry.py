@@ -59,6 +59,30 @@ def percentile(values: NDArray[np.floating], q: float) -> float:
     return x1 - d * (1.0 - t) if t >= 0.5 else x0 + d * t
 
 
+def elongation(centred: NDArray[np.float64], ratio: float) -> bool:
+    """Whether 2D points' second singular value is below ``ratio`` times the first.
+
+    As ``s[1] < ratio * s[0]`` with ``s = np.linalg.svd(centred, compute_uv=False)``,
+    decided from the 2x2 scatter matrix in closed form (an SVD costs ~50-100 us); a
+    case within rounding of the boundary is left to the SVD.
+
+    Args:
+        centred: Points (n, 2) minus their mean.
+        ratio: The ratio compared, > 0.
+    """
+    sxx = float(centred[:, 0] @ centred[:, 0])
+    syy = float(centred[:, 1] @ centred[:, 1])
+    sxy = float(centred[:, 0] @ centred[:, 1])
+    mid = 0.5 * (sxx + syy)
+    r = float(np.hypot(0.5 * (sxx - syy), sxy))
+    big, small = mid + r, max(mid - r, 0.0)  # squared singular values
+    lhs, rhs = small, ratio * ratio * big
+    if abs(lhs - rhs) > 1e-9 * max(big, 1e-300):
+        return lhs < rhs
+    s = np.linalg.svd(centred, compute_uv=False)
+    return bool(s[1] < ratio * s[0])
+
+
 def window_depth(
     depth: NDArray[np.float32],
     u: float,
