@@ -292,19 +292,19 @@ def fruit_groups(
     order = np.argsort(-dt[pv, pu])
     pv, pu = pv + y0, pu + x0
     fruits: list[tuple[float, float, float, int]] = []  # u, v, r_px, blob index
-    acc = np.zeros((0, 3))
     blob_of = {b.label: i for i, b in enumerate(blobs)}
-    for i in order:
-        u, v, r = float(pu[i]), float(pv[i]), float(dt[pv[i] - y0, pu[i] - x0])
-        if len(acc) and bool(
-            (np.hypot(acc[:, 0] - u, acc[:, 1] - v) < 0.9 * np.maximum(acc[:, 2], r)).any()
-        ):
+    hypot = np.hypot  # the same libm hypot as on arrays, on scalars (few fruit per frame)
+    cand_u, cand_v = pu[order].tolist(), pv[order].tolist()
+    cand_r = dt[pv[order] - y0, pu[order] - x0].tolist()
+    cand_l = labels[pv[order], pu[order]].tolist()
+    for u, v, r, lab in zip(cand_u, cand_v, cand_r, cand_l, strict=True):
+        u, v = float(u), float(v)
+        if any(hypot(fu - u, fv - v) < 0.9 * max(fr, r) for fu, fv, fr, _ in fruits):
             continue
-        bi = blob_of.get(int(labels[pv[i], pu[i]]))
+        bi = blob_of.get(int(lab))
         if bi is None or r < c.fruit_min_radius_m * s_px[bi]:
             continue
         fruits.append((u, v, r, bi))
-        acc = np.vstack([acc, [u, v, r]])
     centres = []
     for u, v, r, bi in fruits:
         win = depth[int(v) - 1 : int(v) + 2, int(u) - 1 : int(u) + 2]
