@@ -7,6 +7,12 @@ import pytest
 from fakes import fake_runtime
 
 from harvest_bt.behaviours import blackboard
+from harvest_bt.behaviours.idioms import copick_loop, harvest_row
+
+
+def paper_protocol(max_leaf_attempts=4):
+    """The copick tree with the VR paper's rule: a truss the leaf loop gives up on is skipped."""
+    return harvest_row(copick_loop(max_leaf_attempts, cut_when_stuck=False), name="copick")
 
 
 def actions(rt, arm=None, base=False):
@@ -62,12 +68,13 @@ def test_one_leaf_grasp_lift_then_cut_place_release():
     o = outcome()
     assert (o.outcome, o.leaf_attempts) == ("harvested", 1)
     assert o.occlusion_ratio == pytest.approx(0.6)
-    assert actions(rt)[:6] == [
+    assert actions(rt)[:7] == [
         ("right", "grasp"),
         ("right", "lift"),
         ("left", "cut_and_grip"),
         ("right", "release"),  # the truss is held: the leaf can go before the bin
         ("right", "home"),
+        ("left", "move"),  # carried out of the plants: the base moves for the bin
         ("left", "place"),
     ]
     # the decisions follow Algorithm 1 (Q1, Q2, Q1 again, Q3), after the base moved
@@ -113,7 +120,9 @@ def test_two_leaves_two_attempts():
 
 
 def test_lifting_fails_three_times_skips_truss_and_moves_on():
-    rt, world, ex, per = fake_runtime([[0.6], []], script={"lift": ["leaf_overstretched"] * 3})
+    rt, world, ex, per = fake_runtime(
+        [[0.6], []], script={"lift": ["leaf_overstretched"] * 3}, root=paper_protocol()
+    )
     assert rt.run(max_sim_time=120)
     skipped = outcome("truss0")
     assert skipped.outcome == "skipped"
@@ -133,7 +142,7 @@ def test_lifting_fails_three_times_skips_truss_and_moves_on():
 
 
 def test_lift_that_does_not_move_the_leaf_is_not_progress():
-    rt, world, ex, per = fake_runtime([[0.6]], script={"lift": ["slip"] * 3})
+    rt, world, ex, per = fake_runtime([[0.6]], script={"lift": ["slip"] * 3}, root=paper_protocol())
     assert rt.run(max_sim_time=120)
     o = outcome()
     assert (o.outcome, o.reason) == ("skipped", "3 failed leaf attempts")
@@ -145,12 +154,61 @@ def test_lift_that_does_not_move_the_leaf_is_not_progress():
 
 def test_attempts_are_bounded_by_max_leaf_attempts():
     # each lift uncovers only 4 % (no progress by ratio, but the scene changes)
-    rt, world, ex, per = fake_runtime([[0.04] * 20], max_leaf_attempts=2)
+    rt, world, ex, per = fake_runtime([[0.04] * 20], root=paper_protocol(max_leaf_attempts=2))
     assert rt.run(max_sim_time=120)
     o = outcome()
     assert o.outcome == "skipped"
     assert o.leaf_attempts == 2
     assert o.reason == "still occluded"
+
+
+def test_when_the_leaf_loop_gives_up_the_cutter_tries_anyway():
+    # three failed lifts: the default tree cuts through; the gate blocks it here
+    rt, world, ex, per = fake_runtime(
+        [[0.6]], script={"lift": ["leaf_overstretched"] * 3, "cut_and_grip": ["cut_blocked"]}
+    )
+    assert rt.run(max_sim_time=120)
+    o = outcome("truss0")
+    assert (o.outcome, o.reason, o.leaf_attempts) == ("failed", "cut_blocked", 3)
+    assert blackboard.read("uncover_gave_up") == "3 failed leaf attempts"
+    right = [a for _, a in actions(rt, "right")]
+    assert right[:9] == ["grasp", "lift", "home"] * 3
+    acts = actions(rt)
+    # one cut, after the third retraction; cut_blocked is not retried
+    assert acts.count(("left", "cut_and_grip")) == 1
+    assert acts.index(("left", "cut_and_grip")) > 8
+    assert world.trusses[0].state == "hanging"
+
+
+def test_a_cut_through_the_leaves_can_harvest():
+    # a leaf that cannot be lifted but does not block the blades
+    rt, world, ex, per = fake_runtime([[0.6]], script={"grasp": ["missed"] * 3})
+    assert rt.run(max_sim_time=120)
+    o = outcome()
+    assert (o.outcome, o.leaf_attempts) == ("harvested", 3)
+    assert world.trusses[0].state == "binned"
+    assert blackboard.read("uncover_gave_up") == "3 failed leaf attempts"
+
+
+def test_cut_short_with_the_leaf_held_lets_go_and_cuts_again():
+    # every approach of the first cut ends short with the hand holding the leaf up
+    rt, world, ex, per = fake_runtime([[0.6]], script={"cut_and_grip": ["collision"] * 3})
+    assert rt.run(max_sim_time=120)
+    o = outcome()
+    assert o.outcome == "harvested"
+    acts = actions(rt)
+    tail = acts[acts.index(("right", "lift")) :]
+    assert tail.count(("left", "cut_and_grip")) == 4  # 3 approaches, then the hand away
+    i = tail.index(("right", "release"))
+    assert ("right", "home") in tail[i : i + 3]  # the hand out of the way before the 4th
+    assert tail[i:].index(("left", "cut_and_grip")) > tail[i:].index(("right", "home"))
+    # the cut with the hand away reused the cut point seen with the leaf up
+    cuts = [
+        p["json"]["target"] for p in rt.channel.report() if p["json"]["action"] == "cut_and_grip"
+    ]
+    assert cuts[-1] == cuts[0]
+    qs = [d.node for d in rt.decisions.decisions if d.question == "cut_point"]
+    assert "CutAndGrip (hand away)" not in qs
 
 
 def test_cut_blocked_fails_truss_retracts_cutter_and_frees_leaf():
@@ -198,7 +256,7 @@ def test_truss_dropped():
 
 
 def test_perception_failure_fails_truss_with_reason():
-    rt, world, ex, per = fake_runtime([[0.6]])
+    rt, world, ex, per = fake_runtime([[0.6]], root=paper_protocol())
     per.fail.add("leaf_grasp_point")
     assert rt.run(max_sim_time=60)
     o = outcome()

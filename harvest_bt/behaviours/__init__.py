@@ -9,6 +9,7 @@ from harvest_bt.behaviours.arms import ArmRegistry
 from harvest_bt.behaviours.channel import PrimitiveChannel, contract_validator
 from harvest_bt.behaviours.clock import SimClock, SimTimeout
 from harvest_bt.behaviours.cut_and_grip import CutAndGrip
+from harvest_bt.behaviours.cut_through import CutThrough
 from harvest_bt.behaviours.errors import (
     ArmBusyError,
     BehaviourError,
@@ -43,6 +44,7 @@ __all__ = [
     "GraspLeaf",
     "Home",
     "LeafLoop",
+    "CutThrough",
     "MoveBase",
     "PositionBase",
     "NodeFailure",

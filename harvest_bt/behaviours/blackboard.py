@@ -12,6 +12,7 @@ key                       meaning
 ``occluded``              whether the target's cut point is hidden (bool)
 ``leaf_attempts``         leaf attempts (grasp + lift + re-evaluate) on the target
 ``failed_attempts``       consecutive failed leaf attempts on the target
+``uncover_gave_up``       why the leaf loop gave up before a cut through the leaves, or None
 ``holding_leaf``          the right hand holds a leaf up (bool)
 ``leaf_point``            the last leaf grasp answer (Q2), or None
 ``cut_point``             the cut point answer (Q3) for the target, or None
@@ -48,6 +49,7 @@ DEFAULTS: dict[str, Any] = {
     "occluded": False,
     "leaf_attempts": 0,
     "failed_attempts": 0,
+    "uncover_gave_up": None,
     "holding_leaf": False,
     "leaf_point": None,
     "cut_point": None,

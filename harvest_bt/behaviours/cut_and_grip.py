@@ -41,6 +41,9 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         reach_retries: Further approaches tried when the cutter's reach ends short
             (``collision``, ``ik_stalled``, ``unreachable``): the executor's own
             (+x, made perpendicular to the axis), then from above.
+        reuse_cut_point: Use the target's last cut point answer (``cut_point`` on the
+            blackboard, e.g. seen with the leaf held up) instead of asking again; asks
+            when there is none.
     """
 
     #: Reach failures after which another approach is tried.
@@ -59,8 +62,10 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         approach: str = "normal",
         across_peduncle: bool = True,
         reach_retries: int = 2,
+        reuse_cut_point: bool = False,
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
+        self.reuse_cut_point = bool(reuse_cut_point)
         self.reach_retries = int(reach_retries)
         self._alternatives: list[dict[str, Any]] = []
         self.across_peduncle = bool(across_peduncle)
@@ -85,6 +90,9 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         if self.source == "offset":
             point = [float(p) + o for p, o in zip(target.position, self.offset, strict=True)]
             self.bb.cut_point = None
+        elif self.reuse_cut_point and self.bb.cut_point is not None:
+            answer = self.bb.cut_point
+            point = [float(c) for c in answer.point]
         else:
             obs = self.observe()
             try:

@@ -16,6 +16,7 @@ import py_trees
 
 from harvest_bt.behaviours.clock import SimTimeout
 from harvest_bt.behaviours.cut_and_grip import CutAndGrip, CutSource
+from harvest_bt.behaviours.cut_through import CutThrough, LetGoIfBlocked
 from harvest_bt.behaviours.grasp_leaf import GraspLeaf
 from harvest_bt.behaviours.home import HomeIfAway, clear_view
 from harvest_bt.behaviours.leaf_loop import LeafLoop
@@ -93,12 +94,20 @@ def copick_loop(
     cut_source: CutSource = "perceiver",
     name: str = "CoPick",
     approach: str = "normal",
+    cut_when_stuck: bool = True,
+    let_go_retry: bool = True,
 ) -> Behaviour:
     """CoPickVLM for the current target: uncover, cut-and-grip, release the leaf, place.
 
     Before the leaf loop the base moves so both tools reach the truss and the camera
     looks again from there; once the truss is cut and held the hand lets the leaf go,
     goes home, and the base moves (if needed) so the cutter reaches the bin.
+
+    When the leaf loop gives up (``max_failed`` consecutive failed attempts, or
+    ``max_leaf_attempts`` without uncovering the cut point) the truss is skipped with
+    that reason if ``cut_when_stuck`` is False (the VR paper's protocol); if True
+    (default) the cutter tries anyway (:class:`CutThrough`) and the cut's physical gate
+    decides: a leaf between the blades ends it ``cut_blocked``.
 
     Args:
         max_leaf_attempts: Most leaf attempts per truss.
@@ -108,20 +117,49 @@ def copick_loop(
         name: Name of the subtree's root.
         approach: Approach strategy of the grasp and the cut (``normal``,
             ``candidates``, ``templates``).
+        cut_when_stuck: Cut through the leaves when the leaf loop gives up (else skip).
+        let_go_retry: When the cut ends short (``collision``, ``ik_stalled``,
+            ``unreachable``) with the leaf held, release it, send the hand home and cut
+            once more (:class:`LetGoIfBlocked`).
     """
+    uncover: Behaviour = LeafLoop(
+        "Uncover",
+        leaf_attempt(re_evaluate, approach),
+        max_attempts=max_leaf_attempts,
+        max_failed=max_failed,
+    )
+    if cut_when_stuck:
+        either = py_trees.composites.Selector(name="Uncover or cut through", memory=True)
+        either.add_children([uncover, CutThrough()])
+        uncover = either
+    cut: Behaviour = CutAndGrip(source=cut_source, approach=approach)
+    if let_go_retry:
+        again = py_trees.composites.Sequence(name="Let go and cut", memory=True)
+        again.add_children(
+            [
+                LetGoIfBlocked(),
+                ReleaseLeaf(name="ReleaseLeaf (for the cutter)"),
+                HomeIfAway(name="Hand out of the way", arm="right"),
+                CutAndGrip(
+                    name="CutAndGrip (hand away)",
+                    source=cut_source,
+                    approach=approach,
+                    reach_retries=1,
+                    reuse_cut_point=True,
+                ),
+            ]
+        )
+        either = py_trees.composites.Selector(name="Cut", memory=True)
+        either.add_children([cut, again])
+        cut = either
     seq = py_trees.composites.Sequence(name=name, memory=True)
     seq.add_children(
         [
             OcclusionCheck(reuse_frame=True),
             PositionBase(goal="truss", ask_cut=cut_source == "perceiver"),
             OcclusionCheck(name="OcclusionCheck (new view)", reuse_frame=True),
-            LeafLoop(
-                "Uncover",
-                leaf_attempt(re_evaluate, approach),
-                max_attempts=max_leaf_attempts,
-                max_failed=max_failed,
-            ),
-            CutAndGrip(source=cut_source, approach=approach),
+            uncover,
+            cut,
             ReleaseLeaf(),
             HomeIfAway(name="Hand home", arm="right"),
             PositionBase(goal="place"),

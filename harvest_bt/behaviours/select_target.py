@@ -108,6 +108,7 @@ class SelectTarget(PerceivingNode):
             ("occluded", False),
             ("leaf_attempts", 0),
             ("failed_attempts", 0),
+            ("uncover_gave_up", None),
             ("leaf_point", None),
             ("cut_point", None),
             ("cut_point_estimated", None),

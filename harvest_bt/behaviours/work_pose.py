@@ -25,9 +25,9 @@ import numpy as np
 #: Rail-relative y of a clear truss's cut point [m] (on the cutter's side).
 CLEAR_CUT_Y = 0.15
 #: Most rail-relative y of the leaf grasp point for the right hand [m] ...
-LEAF_MAX_Y = 0.02
+LEAF_MAX_Y = 0.06
 #: ... and least rail-relative y of the cut point for the cutter [m].
-CUT_MIN_Y = -0.02
+CUT_MIN_Y = 0.06
 #: Upward component of the leaf approach (before normalising) [1].
 LEAF_APPROACH_UP = 0.15
 #: Turn of a grasped leaf about its hinge [rad].

@@ -1,0 +1,73 @@
+"""CutThrough: when the leaf loop gives up, cut through the leaves instead of skipping.
+
+The executor's cut is gated physically: a leaf geom between the blades as they close
+blocks it (``cut_blocked``), while a leaf the cutter pushes aside on its way in does not.
+A truss whose occluding leaf the hand could not move may therefore still be cut, which
+the single-arm baseline shows on occluded classes (issue #6, 16 seeds: it harvested
+10 / 16 moderate and 5 / 16 hard trusses that the leaf loop skipped or failed).
+
+Placed after :class:`~harvest_bt.behaviours.leaf_loop.LeafLoop` in a selector: it runs
+only when the loop FAILED, keeps the loop's reason in ``uncover_gave_up`` (for the
+recording and the report), clears ``failure`` and lets the cut go ahead. The cut's own
+result then decides the truss: ``cut_blocked`` when a leaf was between the blades.
+"""
+
+from __future__ import annotations
+
+from py_trees import common
+
+from harvest_bt.behaviours.node import HarvestNode
+
+
+class CutThrough(HarvestNode):
+    """SUCCESS after noting why the leaf loop gave up; the cut goes ahead.
+
+    Args:
+        name: Node name.
+    """
+
+    def update(self) -> common.Status:
+        """Keep the loop's reason, clear the failure, succeed."""
+        failure = self.bb.failure or {}
+        reason = str(failure.get("reason") or "still occluded")
+        self.bb.uncover_gave_up = reason
+        self.bb.failure = None
+        self.feedback_message = f"leaf loop gave up ({reason}): cutting through"
+        return common.Status.SUCCESS
+
+
+class LetGoIfBlocked(HarvestNode):
+    """SUCCESS when the cut failed short of its target while the hand held a leaf.
+
+    The hand holding the leaf up stands near the cut point, often in the cutter's path:
+    a cut reach that ended ``collision``, ``ik_stalled`` or ``unreachable`` with the
+    leaf held is worth one more try with the hand out of the way (the cut point was
+    seen with the leaf up; the cutter may push the fallen leaf aside). FAILURE in every
+    other case, leaving the cut's ``failure`` as it was.
+
+    Args:
+        name: Node name.
+        reasons: Cut failures after which the hand lets go.
+    """
+
+    def __init__(
+        self,
+        name: str | None = None,
+        reasons: tuple[str, ...] = ("collision", "ik_stalled", "unreachable"),
+    ) -> None:
+        super().__init__(name)
+        self.reasons = tuple(reasons)
+
+    def update(self) -> common.Status:
+        """SUCCESS if a held leaf may have blocked the cutter."""
+        failure = self.bb.failure or {}
+        reason = str(failure.get("reason") or "")
+        if not self.bb.holding_leaf or reason not in self.reasons:
+            self.feedback_message = (
+                "no retry: "
+                + (reason or "no failure")
+                + ("" if self.bb.holding_leaf else ", no leaf held")
+            )
+            return common.Status.FAILURE
+        self.feedback_message = f"cut ended {reason} with the leaf held: letting go"
+        return common.Status.SUCCESS
