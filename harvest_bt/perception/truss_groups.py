@@ -268,15 +268,16 @@ def fruit_groups(
     labels, blobs = components(red, max(1, c.min_fruit_px // (scale * scale)))
     if not blobs:
         return []
-    # The distance transform of the whole mask (on a crop OpenCV's rounds some values
-    # differently in the last bit, which moves peaks on plateaus), its peaks searched on
-    # the red pixels' bounding box with a margin (all pixels outside are background).
+    # The distance transform and its peaks on the red pixels' rows only, with a margin
+    # of background rows (the same values: every pixel outside is background). Full
+    # rows: on a narrower crop OpenCV rounds some values differently in the last bit,
+    # which moves peaks on plateaus. Peaks are then searched on the bounding box.
     m8 = red.astype(np.uint8)
     x0, y0, w0, h0 = cv2.boundingRect(m8)
     pad = 3
     x0, y0 = max(0, x0 - pad), max(0, y0 - pad)
     x1, y1 = min(red.shape[1], x0 + w0 + 2 * pad), min(red.shape[0], y0 + h0 + 2 * pad)
-    dt = cv2.distanceTransform(m8, cv2.DIST_L2, 3)[y0:y1, x0:x1]
+    dt = cv2.distanceTransform(m8[y0:y1], cv2.DIST_L2, 3)[:, x0:x1]
     zs = [
         median(
             depth[b.box[1] : b.box[3], b.box[0] : b.box[2]][
