@@ -205,14 +205,13 @@ def components(mask: Mask, min_area: int = 1) -> tuple[NDArray[np.int32], list[B
     Returns:
         The label image (0 = background) and the kept blobs, largest first.
     """
-    m = np.ascontiguousarray(mask, dtype=np.uint8)
+    m = np.ascontiguousarray(mask)
+    m = m.view(np.uint8) if m.dtype == np.bool_ else m.astype(np.uint8)
     labels = np.zeros(m.shape, np.int32)
-    rows = np.flatnonzero(m.any(1))
-    if rows.size == 0:
+    c0, r0, bw, bh = cv2.boundingRect(m)  # of the non-zero pixels
+    if bw == 0 or bh == 0:
         return labels, []
-    cols = np.flatnonzero(m.any(0))
-    r0, c0 = int(rows[0]), int(cols[0])
-    sub = m[r0 : int(rows[-1]) + 1, c0 : int(cols[-1]) + 1]
+    sub = m[r0 : r0 + bh, c0 : c0 + bw]
     # On the bounding crop only: sparse masks label several times faster; 16-bit labels
     # (the same labels, twice as fast) whenever they cannot overflow.
     h, w = sub.shape
