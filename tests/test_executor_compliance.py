@@ -14,6 +14,7 @@ from primitives.executor.compliance import (
     PUSH_RECOVER,
     SERVO_WINDOW_LEADS,
     PushGovernor,
+    limit_acceleration,
     servo_window,
 )
 
@@ -60,3 +61,17 @@ def test_governor_ignores_fast_motion_on_command_and_small_offsets():
     assert gov.update(np.array([0.001, -0.002]), fast, BOUND, LIMIT) == 1.0
     assert gov.update(np.array([0.05, 0.0]), np.array([1.0, 0.0]), BOUND, LIMIT) == 1.0
     assert gov.pushed_periods == 0
+
+
+def test_acceleration_limit_blends_a_jump_and_leaves_slowing_down_free():
+    previous = np.array([0.3, -0.5, 0.0])
+    room = np.full(3, 0.785)  # 3.14 rad/s over 4 periods
+    jump = np.array([2.5, -0.5, 0.2])  # joint 0 asks for +2.2 rad/s in one period
+    out = limit_acceleration(jump, previous, room)
+    assert np.isclose(out[0], 0.3 + 0.785)
+    assert np.allclose(out, previous + (0.785 / 2.2) * (jump - previous))  # one blend
+    slowing = np.array([0.1, -0.1, 0.0])
+    assert np.array_equal(limit_acceleration(slowing, previous, room), slowing)
+    reverse = np.array([-0.785, 0.785, 0.0])  # through 0 and up to the room: allowed
+    assert np.array_equal(limit_acceleration(reverse, previous, room), reverse)
+    assert np.all(np.abs(limit_acceleration(-10 * previous, previous, room)) <= 0.786)

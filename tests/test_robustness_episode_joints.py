@@ -58,5 +58,7 @@ def test_whole_episode_with_truss_contacts_keeps_the_joint_speed_bound():
     """
     watch, result = measure(0, "moderate", "oracle", max_sim_time_s=90.0)
     assert [t["outcome"] for t in result.report.to_json()["trusses"]] == ["harvested"]
-    assert watch.lag_onsets, "the truss no longer pushes an arm off its command: no test"
+    # Pushes: an arm part other than the claws that hold it touching a truss.
+    pushes = [c for c in watch.contact_periods if "truss" in c and "claw" not in c]
+    assert pushes, "no arm pushed a truss: the test measures nothing"
     assert watch.worst()[1] <= QPOS_STEP_MARGIN, [v.line() for v in watch.violations]

@@ -94,6 +94,8 @@ class JointSpeedWatch:
         violations: Every :class:`Violation`, in order.
         lag_onsets: ``(sim_time, joint, lag)`` when a joint first falls more than
             :data:`LAG_WATCH_RAD` behind its command after being within it.
+        contact_periods: Per ``arm part <-> other body`` contact, the periods it lasted
+            over the whole episode.
     """
 
     def __init__(self, executor: Any, margin: float = QPOS_STEP_MARGIN) -> None:
@@ -136,6 +138,7 @@ class JointSpeedWatch:
         self.history: list[tuple[float, tuple[str, ...], str | None]] = []
         self.lag_onsets: list[tuple[float, str, float, tuple[str, ...]]] = []
         self._lagging = np.zeros(len(self.qadr), dtype=bool)
+        self.contact_periods: collections.Counter[str] = collections.Counter()
         self._contacts: collections.deque[frozenset[str]] = collections.deque(
             maxlen=CONTACT_HISTORY
         )
@@ -200,6 +203,7 @@ class JointSpeedWatch:
             self.worst_ratio = np.maximum(self.worst_ratio, ratio)
             contacts = self._arm_contacts()
             self._contacts.append(contacts)
+            self.contact_periods.update(contacts)
             self.history.append(
                 (round(self.sim_time, 4), running, self.real.holds.held_name("right"))
             )

@@ -17,6 +17,9 @@ allow (a cutter pushing a fruit aside):
   (:data:`PUSH_DECREASE` per period, to :data:`PUSH_MIN_SCALE`) and grow back by
   :data:`PUSH_RECOVER` per period once it stops: the arm sweeping a leaf or a truss
   along is what back-drives the joint, so a slower sweep back-drives it slower.
+
+And :func:`limit_acceleration` keeps the commanded joints from speeding up faster than
+their speed limit per :data:`ACCELERATION_PERIODS` periods (slowing down stays free).
 """
 
 from __future__ import annotations
@@ -34,6 +37,12 @@ PUSH_DECREASE: float = 0.5
 PUSH_MIN_SCALE: float = 0.05
 #: ... and grows back by this per period without a push (full speed in 20 periods) [1].
 PUSH_RECOVER: float = 0.05
+#: A commanded joint speeds up from rest to its speed limit in no fewer periods than
+#: this (:func:`limit_acceleration`): 78 rad/s^2 at 3.14 rad/s and 10 ms, above 99.9 %
+#: of the plans' own changes; an IK freed from a constraint (a reach whose target was
+#: out of reach 4 cm for a second) no longer jumps from 0.1x to 0.8x its limit in two
+#: periods, which the servo followed at 1.19x [1].
+ACCELERATION_PERIODS: float = 4.0
 
 
 def servo_window(
@@ -98,3 +107,33 @@ class PushGovernor:
     def relax(self) -> None:
         """One period without a push: the scale grows back towards 1."""
         self.scale = min(1.0, self.scale + PUSH_RECOVER)
+
+
+def limit_acceleration(
+    velocity: np.ndarray, previous: np.ndarray, max_change: np.ndarray
+) -> np.ndarray:
+    """Joint velocities blended from ``previous`` so that no joint speeds up too fast.
+
+    A joint may slow down (towards and to 0) freely but speed up (or reverse) by at
+    most ``max_change`` per period: the result is ``previous + s (velocity -
+    previous)`` with the largest ``s`` in [0, 1] that keeps every joint within
+    ``[min(previous, 0) - max_change, max(previous, 0) + max_change]``, a blend of two
+    velocities the IK found safe, not a clip of single joints.
+
+    Args:
+        velocity: Velocities the IK asks for [rad/s].
+        previous: Commanded velocities of the last period [rad/s].
+        max_change: Largest increase per joint this period [rad/s].
+
+    Returns:
+        The velocities to command [rad/s].
+    """
+    delta = velocity - previous
+    hi = np.maximum(previous, 0.0) + max_change - previous  # room upwards, >= 0
+    lo = np.minimum(previous, 0.0) - max_change - previous  # room downwards, <= 0
+    over = np.where(delta > hi, hi / np.where(delta > 0, delta, 1.0), 1.0)
+    under = np.where(delta < lo, lo / np.where(delta < 0, delta, -1.0), 1.0)
+    s = float(min(np.min(over), np.min(under), 1.0))
+    if s >= 1.0:
+        return velocity
+    return previous + s * delta

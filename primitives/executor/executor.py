@@ -34,7 +34,12 @@ import numpy as np
 from primitives.exceptions import HarvestBTError, InvalidCommandFileError, InvalidPrimitiveError
 from primitives.executor.actions import RUNNERS, Action
 from primitives.executor.arm import ArmContext, quat_from_matrix
-from primitives.executor.compliance import PushGovernor, servo_window
+from primitives.executor.compliance import (
+    ACCELERATION_PERIODS,
+    PushGovernor,
+    limit_acceleration,
+    servo_window,
+)
 from primitives.executor.contacts import ContactMonitor
 from primitives.executor.holds import HoldManager
 from primitives.executor.ik import ARMS, MIN_DISTANCE_M, DualArmIK
@@ -747,6 +752,9 @@ class Executor:
             j = slice(6 * k, 6 * k + 6)
             step[j] *= self.push[arm].update(
                 qm[j] - q_old[j], qv[j], b.bound[j], b.step_max[j] / dt
+            )
+            step[j] = dt * limit_acceleration(
+                step[j] / dt, self.v_cmd[arm], b.step_max[j] / (ACCELERATION_PERIODS * dt)
             )
         step = np.minimum(
             np.maximum(step, np.minimum(qm - b.bound - q_old, 0.0)),
