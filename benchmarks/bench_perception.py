@@ -6,7 +6,9 @@ the default noise model, and ask the perceiver. Scored per ripe truss:
 - occlusion: precision, recall and F1 of ``occluded`` against the measured class
   (ground truth: cut-point region occluded share >= 0.05, i.e. moderate and hard);
 - leaf grasp point (on occluded trusses): share of points whose pixel shows, in a
-  segmentation render, a leaf the manifest lists as occluding that truss;
+  segmentation render, a leaf the manifest lists as occluding that truss; for those,
+  the distance of the world point from that leaf's midrib (the segment from its petiole
+  base to its tip at rest, mm) and of the pixel from the projected midrib (px);
 - cut point: 2D error (px) against the true cut point projected with the true camera
   pose, 3D error (mm) against the manifest; easy and moderate as seen; hard with the
   truss's occluding leaves hidden from the render (their geom group switched off),
@@ -64,6 +66,27 @@ def _match(refs, truth):
     return best
 
 
+def _to_segment(p, a, b) -> float:
+    """Distance of a point from the segment a-b (any dimension, same units)."""
+    p, a, b = (np.asarray(x, float) for x in (p, a, b))
+    d = b - a
+    t = float(np.clip((p - a) @ d / max(float(d @ d), 1e-12), 0.0, 1.0))
+    return float(np.linalg.norm(p - (a + t * d)))
+
+
+def _spread(v: list[float]) -> dict[str, float] | None:
+    """Median, mean, 90th percentile and max of a list, None if empty."""
+    if not v:
+        return None
+    return {
+        "median": float(np.median(v)),
+        "mean": float(np.mean(v)),
+        "p90": float(np.percentile(v, 90)),
+        "max": float(np.max(v)),
+        "n": len(v),
+    }
+
+
 def run(
     seeds: int,
     perceiver_name: str = "color",
@@ -84,6 +107,8 @@ def run(
             "e3d": [],
             "leaf_on": 0,
             "leaf_n": 0,
+            "midrib_mm": [],
+            "midrib_px": [],
             "errors": [],
             "lat": {},
             "cut_sources": {},
@@ -156,6 +181,16 @@ def run(
                         )
                         body = model.body(int(model.geom_bodyid[gid])).name if gid >= 0 else ""
                         r["leaf_on"] += int(body in t.occluding_leaves)
+                        if body in t.occluding_leaves:
+                            leaf = man.leaf(body)
+                            r["midrib_mm"].append(
+                                _to_segment(np.asarray(lp.point), leaf.base, leaf.tip) * 1e3
+                            )
+                            tobs = Observation(obs.rgb, obs.depth, obs.intrinsics, true_pose)
+                            a, b = (
+                                np.array(tobs.world_to_pixel(x)[:2]) for x in (leaf.base, leaf.tip)
+                            )
+                            r["midrib_px"].append(_to_segment(np.asarray(lp.pixel), a, b))
                     except PerceptionError as e:
                         r["errors"].append(f"seed {seed} {t.id}: {e}")
                 cut_obs, cut_ref = obs, ref
@@ -201,6 +236,8 @@ def summarise(rows: dict) -> dict:
             "cut_p90_mm": float(np.percentile(r["e3d"], 90)) if r["e3d"] else None,
             "leaf_on_share": r["leaf_on"] / r["leaf_n"] if r["leaf_n"] else None,
             "leaf_n": r["leaf_n"],
+            "midrib_mm": _spread(r["midrib_mm"]),
+            "midrib_px": _spread(r["midrib_px"]),
             "cut_sources": r["cut_sources"],
             "ratio_min": min(r["ratios"], default=None),
             "ratio_max": max(r["ratios"], default=None),
@@ -344,6 +381,17 @@ def main(argv: list[str] | None = None) -> int:
             f"  {diff}: measured ratio {_f(r['ratio_min'])} .. {_f(r['ratio_max'])}, "
             f"cut sources {r['cut_sources']}"
         )
+        for key, unit in (("midrib_mm", "mm"), ("midrib_px", "px")):
+            m = r[key]
+            if m:
+                print(
+                    f"  {diff}: leaf point to the leaf's midrib (3D, {unit}) median "
+                    f"{m['median']:.1f}, mean {m['mean']:.1f}, p90 {m['p90']:.1f}, max "
+                    f"{m['max']:.1f} ({m['n']} points on an occluding leaf)"
+                    if unit == "mm"
+                    else f"  {diff}: ... in the image (px, true pose) median {m['median']:.1f}, "
+                    f"mean {m['mean']:.1f}, p90 {m['p90']:.1f}"
+                )
     for diff in DIFFICULTIES:
         for e in s[diff]["errors"]:
             print(f"  {diff}: {e}")
