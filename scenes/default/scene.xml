@@ -1,7 +1,9 @@
 <mujoco model="harvest_scene">
   <compiler angle="radian"/>
 
-  <option integrator="implicitfast" cone="elliptic"/>
+  <option integrator="implicitfast" cone="elliptic">
+    <flag island="disable"/>
+  </option>
 
   <size nkey="1"/>
 

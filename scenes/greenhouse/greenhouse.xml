@@ -11,7 +11,13 @@
 -->
 <mujoco model="greenhouse">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast" cone="elliptic"/>
+  <!-- island="disable": the constraint solver takes the scene as one system instead of
+       finding and solving its islands one by one. The same constraints, solver and
+       tolerance (the robot-only scene steps bit for bit the same, the default plant scene
+       within 1e-8 rad over 10 s); mj_step 5-15 % cheaper (bench_executor.py). -->
+  <option timestep="0.002" integrator="implicitfast" cone="elliptic">
+    <flag island="disable"/>
+  </option>
   <visual>
     <global offwidth="640" offheight="480"/>
     <quality shadowsize="0" numslices="20" numstacks="12"/>
