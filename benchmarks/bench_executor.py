@@ -18,7 +18,8 @@ what else runs on the machine; the per-CPU-second figure of the same run does le
 ``--profile`` splits the CPU time of one dual-arm control step by part (physics, IK
 collision rows, frame tasks, QP, commands, observation, actions, polls): 40x real time
 allows 250 us per 10 ms step, and physics alone takes ~150 us of it on the robot scene
-(measured on the project's 2-core machine).
+(measured on the project's 2-core machine); it also splits ``mj_step`` by MuJoCo stage
+(its ``data.timer`` entries) on both scenes.
 """
 
 from __future__ import annotations
@@ -97,9 +98,12 @@ def reach_accuracy(arm: str, n: int, seed: int) -> dict[str, float]:
 def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
     """Real-time factor and IK time of dual-arm reaches (out and home) on a scene.
 
-    Also the share of the process's CPU time spent in ``mj_step`` (timed with
-    ``time.thread_time`` around each call, ~1 us per control step) and the machine's
-    1-minute load average at the end (wall-clock figures depend on it).
+    ``repeats`` untimed runs give the real-time factors per wall second and per CPU
+    second of this process (nothing inside the loop is timed: a CPU clock read costs
+    ~5 us here). As many runs again, on the same executor, time ``mj_step`` and the IK
+    solves (``time.thread_time`` and ``time.perf_counter`` around each call) for the
+    physics share and the IK figures. Also the machine's 1-minute load average at the
+    end (wall-clock figures depend on it).
     """
     import primitives.executor.executor as executor_module
 
@@ -110,42 +114,63 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
         model, data = sc.model, sc.make_data()
     ex = Executor(model, data)
     targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
+
+    def reach_and_home() -> None:
+        hs = [
+            ex.submit({"arm": a, "action": "move", "target": p, "approach": [1.0, 0.0, 0.0]})
+            for a, p in targets.items()
+        ]
+        _run(ex, hs)
+        _run(ex, [ex.submit({"arm": a, "action": "home"}) for a in targets])
+
     wall = sim = cpu = 0.0
-    ik, ik_cpu, rt_cpu = [], [], []
+    rt_cpu = []
+    for _ in range(repeats):
+        s0 = ex.sim_time
+        t0 = time.perf_counter()
+        p0 = time.process_time()
+        reach_and_home()
+        wall += time.perf_counter() - t0
+        dcpu = time.process_time() - p0
+        cpu += dcpu
+        sim += ex.sim_time - s0
+        rt_cpu.append((ex.sim_time - s0) / dcpu)
+    # Timed pass: physics and IK CPU (thread) time, IK wall time.
     timed = _Timed()
+    ik_wall = [0.0]
+    real_ik = ex.ik.driven_velocity
+
+    def ik_timed(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        t = time.perf_counter()
+        try:
+            return real_ik(*args, **kwargs)
+        finally:
+            ik_wall[0] += time.perf_counter() - t
+
+    ex.ik.driven_velocity = ik_timed
+    timed.wrap(ex.ik, "driven_velocity", "IK solve")
     saved = executor_module.mujoco
     executor_module.mujoco = _PhysicsClock(timed)
+    c0, p0, s0 = ex.ik_calls, time.process_time(), ex.sim_time
     try:
         for _ in range(repeats):
-            c0, i0, s0, k0 = ex.ik_calls, ex.ik_time_s, ex.sim_time, ex.ik_cpu_s
-            t0 = time.perf_counter()
-            p0 = time.process_time()
-            hs = [
-                ex.submit({"arm": a, "action": "move", "target": p, "approach": [1.0, 0.0, 0.0]})
-                for a, p in targets.items()
-            ]
-            _run(ex, hs)
-            _run(ex, [ex.submit({"arm": a, "action": "home"}) for a in targets])
-            wall += time.perf_counter() - t0
-            dcpu = time.process_time() - p0
-            cpu += dcpu
-            sim += ex.sim_time - s0
-            rt_cpu.append((ex.sim_time - s0) / dcpu)
-            ik.append((ex.ik_time_s - i0) / max(ex.ik_calls - c0, 1) * 1e3)
-            ik_cpu.append((ex.ik_cpu_s - k0) / max(ex.ik_calls - c0, 1) * 1e3)
+            reach_and_home()
     finally:
         executor_module.mujoco = saved
-    steps = sim / ex.control_dt
+        del ex.ik.driven_velocity
+    timed_cpu = time.process_time() - p0
+    calls = max(ex.ik_calls - c0, 1)
     physics = timed.seconds.get("physics (mj_step)", 0.0)
+    steps = sim / ex.control_dt
     return {
         "rt": sim / wall,
         "rt_cpu": sim / cpu,
         "rt_cpu_median": statistics.median(rt_cpu),
-        "ik_ms": statistics.mean(ik),
-        "ik_cpu_ms": statistics.mean(ik_cpu),
+        "ik_ms": 1e3 * ik_wall[0] / calls,
+        "ik_cpu_ms": 1e3 * timed.seconds.get("IK solve", 0.0) / calls,
         "step_cpu_us": 1e6 * cpu / steps,
-        "physics_cpu_us": 1e6 * physics / steps,
-        "physics_share": physics / cpu,
+        "physics_cpu_us": 1e6 * physics / ((ex.sim_time - s0) / ex.control_dt),
+        "physics_share": physics / timed_cpu,
         "load": os.getloadavg()[0],
         "sim_s": sim,
     }
@@ -249,6 +274,63 @@ def step_breakdown(repeats: int) -> tuple[float, list[tuple[str, float]]]:
         ("poll (outside step)", us("poll")),
     ]
     return 1e6 * total / steps, rows
+
+
+#: MuJoCo's per-stage timers shown by ``--profile`` (indented under what contains them).
+_STAGES: tuple[tuple[str, str], ...] = (
+    ("mjTIMER_POSITION", "position"),
+    ("mjTIMER_POS_KINEMATICS", "  kinematics"),
+    ("mjTIMER_POS_INERTIA", "  inertia"),
+    ("mjTIMER_POS_COLLISION", "  collision"),
+    ("mjTIMER_COL_BROAD", "    broad phase"),
+    ("mjTIMER_COL_NARROW", "    narrow phase"),
+    ("mjTIMER_POS_MAKE", "  make constraints"),
+    ("mjTIMER_VELOCITY", "velocity"),
+    ("mjTIMER_ACTUATION", "actuation"),
+    ("mjTIMER_CONSTRAINT", "constraint solver"),
+    ("mjTIMER_ADVANCE", "advance (integrator)"),
+)
+
+
+def physics_stages(scene: str, repeats: int) -> tuple[dict[str, float], list[tuple[str, float]]]:
+    """Where ``mj_step``'s time goes in the dual-arm reach, from MuJoCo's stage timers.
+
+    Returns the scene's constraint counts (mean rows ``nefc``, contacts ``ncon`` and
+    solver iterations per step) and (stage, share of ``mjTIMER_STEP``) rows. The timers
+    measure wall time: shares, not absolute figures, carry over between loads.
+    """
+    if scene == "robot":
+        model, data = robot_only()
+    else:
+        sc = default_scene(0)
+        model, data = sc.model, sc.make_data()
+    ex = Executor(model, data)
+    targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
+    for t in data.timer:
+        t.duration, t.number = 0.0, 0
+    nefc = ncon = iters = 0.0
+    steps = 0
+    for _ in range(repeats):
+        for home in (False, True):
+            hs = [
+                ex.submit({"arm": a, "action": "home"})
+                if home
+                else ex.submit({"arm": a, "action": "move", "target": p, "approach": [1, 0, 0]})
+                for a, p in targets.items()
+            ]
+            while not all(ex.poll(h).done for h in hs):
+                ex.step()
+                steps += 1
+                nefc += data.nefc
+                ncon += data.ncon
+                iters += data.solver_niter[0]
+    total = data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration
+    rows = [
+        (label, data.timer[getattr(mujoco.mjtTimer, name)].duration / total)
+        for name, label in _STAGES
+    ]
+    counts = {"nefc": nefc / steps, "ncon": ncon / steps, "iterations": iters / steps}
+    return counts, rows
 
 
 def bare_loop(steps: int) -> dict[str, float]:
@@ -398,6 +480,20 @@ def main(argv: list[str] | None = None) -> int:
         )
         for name, us in parts:
             rows.append((f"  {name}", f"{us:.0f} ({100 * us / total:.0f} %)", "-", "-"))
+        for scene in ("robot", "default"):
+            counts, stages = physics_stages(scene, 1 if args.quick else 2)
+            rows.append(
+                (
+                    f"mj_step by stage, {scene} scene (share of its time; per step: "
+                    f"{counts['nefc']:.0f} constraint rows, {counts['ncon']:.1f} contacts, "
+                    f"{counts['iterations']:.1f} solver iterations)",
+                    "",
+                    "-",
+                    "-",
+                )
+            )
+            for name, share in stages:
+                rows.append((f"  {name}", f"{100 * share:.0f} %", "-", "-"))
     width = max(len(r[0]) for r in rows)
     print(f"{'figure':<{width}}  {'measured':>26}  {'target':>22}  met")
     for name, value, target, met in rows:

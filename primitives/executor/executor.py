@@ -21,7 +21,6 @@ its command when it comes free.
 from __future__ import annotations
 
 import os
-import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -255,8 +254,9 @@ class Executor:
         self.base_goal = 0.0  # rail goal of the last move_base [m]
         self._rail_v = model.jnt_dofadr[model.joint("base/rail").id]
         self._next_id = 0
-        self.ik_time_s = 0.0  # wall time spent in IK solves [s]
-        self.ik_cpu_s = 0.0  # CPU time of this process spent in IK solves [s]
+        # IK solves so far (not timed here: a CPU clock read costs ~5 us on this class
+        # of machine, more than a tenth of a solve; benchmarks/bench_executor.py times
+        # them).
         self.ik_calls = 0
         mujoco.mj_forward(model, data)
 
@@ -687,10 +687,7 @@ class Executor:
                 self._lim_adr,
                 np.minimum(np.maximum(q.take(self._lim_adr), self._lim_lo), self._lim_hi),
             )
-            t0, c0 = time.perf_counter(), time.process_time()
             v = self.ik.driven_velocity(q, targets, steps)
-            self.ik_time_s += time.perf_counter() - t0
-            self.ik_cpu_s += time.process_time() - c0
             self.ik_calls += 1
         moving = tuple(a for a in ARMS if a in targets or a in steps)
         if moving:
