@@ -612,7 +612,7 @@ class Executor:
             ang_err = 0.0
         elif run.handle.action == "home":
             tcp = self.data.site_xpos[self.ik.arms[arm].site]
-            pos_err = float(np.linalg.norm(tcp - self._home_tcp(arm))) * 1000.0
+            pos_err = _norm(tcp - self._home_tcp(arm)) * 1000.0
         return Result(
             status=status,
             reason=reason,
