@@ -109,6 +109,7 @@ def fake_env_episode(spec: EpisodeSpec) -> dict[str, Any]:
     """Instant fake episode that reports the worker's environment."""
     record = fake_episode(spec)
     record["env"] = {
-        k: os.environ.get(k) for k in ("MUJOCO_GL", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+        k: os.environ.get(k)
+        for k in ("MUJOCO_GL", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "LP_NUM_THREADS")
     }
     return record

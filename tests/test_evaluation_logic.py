@@ -408,6 +408,7 @@ def test_pool_workers_start_with_egl_and_one_thread(tmp_path, start_method, monk
 
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.delenv("LP_NUM_THREADS", raising=False)
     plan = make_plan(3, ["easy", "hard"], ["copick"])
     outs = list(LocalBackend(2, start_method).run(fake_env_episode, plan))
     assert sorted(o.key for o in outs) == sorted(s.key for s in plan)
@@ -417,6 +418,7 @@ def test_pool_workers_start_with_egl_and_one_thread(tmp_path, start_method, monk
             "MUJOCO_GL": "egl",
             "OMP_NUM_THREADS": "1",
             "OPENBLAS_NUM_THREADS": "1",
+            "LP_NUM_THREADS": "1",
         }
     assert len({o.record["worker"]["pid"] for o in outs}) <= 2
     # the parent's environment is restored afterwards

@@ -7,8 +7,8 @@ whatever order they finish. An episode depends only on its spec (seeded scene, s
 noise, simulated-time limits), so the same seeds give the same outcomes on every
 backend.
 
-Workers start with ``MUJOCO_GL=egl`` (unless set) and one BLAS/OpenMP/OpenCV thread
-each, set in their environment before they import anything: one episode is one core.
+Workers start with ``MUJOCO_GL=egl`` (unless set) and one BLAS/OpenMP/OpenCV/llvmpipe
+thread each, set in their environment before they import anything: one episode is one core.
 """
 
 from __future__ import annotations
@@ -38,6 +38,8 @@ WORKER_ENV: dict[str, str] = {
     "OPENBLAS_NUM_THREADS": "1",
     "MKL_NUM_THREADS": "1",
     "OPENCV_FOR_THREADS_NUM": "1",
+    # Mesa's llvmpipe (the CPU renderer behind EGL) starts a rasteriser thread per core
+    "LP_NUM_THREADS": "1",
 }
 
 
