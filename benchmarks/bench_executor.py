@@ -29,6 +29,7 @@ import os
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -177,21 +178,38 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
 
 
 class _Timed:
-    """CPU time (this thread) spent in wrapped callables, per label [s]."""
+    """Time spent in wrapped callables, per label [s], by ``clock``.
 
-    def __init__(self) -> None:
+    Args:
+        clock: ``time.thread_time`` (CPU time of this thread; ~5 us a read on the
+            project's machine) or ``time.perf_counter`` (wall; ~0.8 us a read).
+    """
+
+    def __init__(self, clock: Callable[[], float] = time.thread_time) -> None:
         self.seconds: dict[str, float] = {}
+        self.calls: dict[str, int] = {}
+        self.clock = clock
+
+    def read_cost(self, n: int = 20000) -> float:
+        """What one read of ``clock`` costs, by ``clock`` itself [s]."""
+        clock = self.clock
+        t = clock()
+        for _ in range(n):
+            clock()
+        return (clock() - t) / n
 
     def wrap(self, obj: object, name: str, label: str) -> None:
-        """Replace ``obj.name`` with a version that adds its CPU time to ``label``."""
+        """Replace ``obj.name`` with a version that adds its time to ``label``."""
         real = getattr(obj, name)
+        clock = self.clock
 
         def timed(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
-            t = time.thread_time()
+            t = clock()
             try:
                 return real(*args, **kwargs)
             finally:
-                self.seconds[label] = self.seconds.get(label, 0.0) + time.thread_time() - t
+                self.seconds[label] = self.seconds.get(label, 0.0) + clock() - t
+                self.calls[label] = self.calls.get(label, 0) + 1
 
         setattr(obj, name, timed)
 
@@ -207,18 +225,24 @@ class _PhysicsClock:
 
     def mj_step(self, model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1) -> None:
         """``mujoco.mj_step``, timed."""
-        t = time.thread_time()
+        clock = self._timed.clock
+        t = clock()
         mujoco.mj_step(model, data, nstep=nstep)
-        s = self._timed.seconds
-        s["physics (mj_step)"] = s.get("physics (mj_step)", 0.0) + time.thread_time() - t
+        s, n = self._timed.seconds, self._timed.calls
+        s["physics (mj_step)"] = s.get("physics (mj_step)", 0.0) + clock() - t
+        n["physics (mj_step)"] = n.get("physics (mj_step)", 0) + 1
 
 
 def step_breakdown(repeats: int) -> tuple[float, list[tuple[str, float]]]:
-    """CPU time per control step of the dual-arm reach (robot scene), by part [us].
+    """Time per control step of the dual-arm reach (robot scene), by part [us].
 
     Returns the total per step and (part, us per step) rows, parts indented under
-    what contains them. The wrappers add about 1.5 us per timed call (~15 us per
-    step).
+    what contains them. CPU time of this thread (``time.thread_time``, so other
+    processes on the machine do not count); a read of that clock costs ~5 us on the
+    project's machine, so each part's figure has its own timer reads and those of the
+    parts inside it taken off (one read per call of its own, two per call inside it,
+    the read cost measured first). The total is the step loop's CPU time without
+    that correction's parts: see ``dual_arm_speed`` for untimed figures.
     """
     import primitives.executor.executor as executor_module
 
@@ -249,10 +273,25 @@ def step_breakdown(repeats: int) -> tuple[float, list[tuple[str, float]]]:
         total = time.thread_time() - t0
     finally:
         executor_module.mujoco = saved
-    sec = timed.seconds
+    read = timed.read_cost()
+    inside = {
+        "control step (all)": ("commands", "observe", "physics (mj_step)"),
+        "commands": ("IK solve",),
+        "IK solve": ("collision rows", "frame tasks"),
+    }
+
+    def reads(label: str) -> float:
+        """Timer reads inside ``label``'s measured intervals."""
+        n = timed.calls.get(label, 0)
+        return n + sum(
+            2 * timed.calls.get(c, 0) + reads(c) - timed.calls.get(c, 0)
+            for c in inside.get(label, ())
+        )
 
     def us(label: str) -> float:
-        return 1e6 * sec.get(label, 0.0) / steps
+        return 1e6 * (timed.seconds.get(label, 0.0) - read * reads(label)) / steps
+
+    total -= read * sum(timed.calls.values()) * 2
 
     rows = [
         ("control step (all)", us("control step (all)")),
@@ -472,7 +511,7 @@ def main(argv: list[str] | None = None) -> int:
         total, parts = step_breakdown(2 if args.quick else 5)
         rows.append(
             (
-                "CPU per control step, dual-arm reach, robot scene [us]",
+                "CPU per control step (timer reads taken off), dual-arm reach, robot scene [us]",
                 f"{total:.0f} ({1e4 / total:.1f}x)",
                 "<= 250 (40x)",
                 ok(total <= 250.0),
