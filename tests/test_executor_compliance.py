@@ -9,13 +9,14 @@ from __future__ import annotations
 import numpy as np
 
 from primitives.executor.compliance import (
+    ACCELERATION_PERIODS,
     PUSH_DECREASE,
     PUSH_MIN_SCALE,
     PUSH_RECOVER,
     SERVO_WINDOW_LEADS,
     PushGovernor,
-    limit_acceleration,
     servo_window,
+    step_bounds,
 )
 
 LEAD = np.array([0.0186, 0.0087])
@@ -63,15 +64,19 @@ def test_governor_ignores_fast_motion_on_command_and_small_offsets():
     assert gov.pushed_periods == 0
 
 
-def test_acceleration_limit_blends_a_jump_and_leaves_slowing_down_free():
-    previous = np.array([0.3, -0.5, 0.0])
-    room = np.full(3, 0.785)  # 3.14 rad/s over 4 periods
-    jump = np.array([2.5, -0.5, 0.2])  # joint 0 asks for +2.2 rad/s in one period
-    out = limit_acceleration(jump, previous, room)
-    assert np.isclose(out[0], 0.3 + 0.785)
-    assert np.allclose(out, previous + (0.785 / 2.2) * (jump - previous))  # one blend
-    slowing = np.array([0.1, -0.1, 0.0])
-    assert np.array_equal(limit_acceleration(slowing, previous, room), slowing)
-    reverse = np.array([-0.785, 0.785, 0.0])  # through 0 and up to the room: allowed
-    assert np.array_equal(limit_acceleration(reverse, previous, room), reverse)
-    assert np.all(np.abs(limit_acceleration(-10 * previous, previous, room)) <= 0.786)
+def test_step_bounds_keep_the_command_near_the_joint_and_its_speed_up_gradual():
+    dt = 0.01
+    step_max = np.full(3, 0.0314)
+    room = 0.0314 / ACCELERATION_PERIODS
+    measured = np.zeros(3)
+    commanded = np.array([0.03, -0.01, 0.0])  # joint 0 ahead by more than the bound
+    previous = np.array([1.0, -2.0, 0.0])  # rad/s
+    lo, hi = step_bounds(measured, commanded, np.full(3, 0.0236), previous, step_max, dt)
+    assert np.all(lo <= 0.0) and np.all(hi >= 0.0)  # a QP can always stand still
+    # Joint 0 (ahead of its joint, moving on at 1 rad/s): may stop, not go on; it may
+    # reverse by one acceleration step only.
+    assert hi[0] == 0.0 and np.isclose(lo[0], -room)
+    # Joint 1 (-2 rad/s): the tracking bound is tighter than the speed it has ...
+    assert np.isclose(lo[1], -0.0136) and np.isclose(hi[1], room)
+    # Joint 2 (at rest): one acceleration step either way.
+    assert np.isclose(hi[2], room) and np.isclose(lo[2], -room)

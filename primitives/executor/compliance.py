@@ -18,8 +18,9 @@ allow (a cutter pushing a fruit aside):
   :data:`PUSH_RECOVER` per period once it stops: the arm sweeping a leaf or a truss
   along is what back-drives the joint, so a slower sweep back-drives it slower.
 
-And :func:`limit_acceleration` keeps the commanded joints from speeding up faster than
-their speed limit per :data:`ACCELERATION_PERIODS` periods (slowing down stays free).
+And :func:`step_bounds` gives the IK's QP the per-joint step bounds of the command (it
+stays near the measured joint, and speeds up by at most its speed limit per
+:data:`ACCELERATION_PERIODS` periods), so that its step keeps the arms apart.
 """
 
 from __future__ import annotations
@@ -38,10 +39,10 @@ PUSH_MIN_SCALE: float = 0.05
 #: ... and grows back by this per period without a push (full speed in 20 periods) [1].
 PUSH_RECOVER: float = 0.05
 #: A commanded joint speeds up from rest to its speed limit in no fewer periods than
-#: this (:func:`limit_acceleration`): 78 rad/s^2 at 3.14 rad/s and 10 ms, above 99.9 %
+#: this: 78 rad/s^2 at 3.14 rad/s and 10 ms, above 99.9 %
 #: of the plans' own changes; an IK freed from a constraint (a reach whose target was
 #: out of reach 4 cm for a second) no longer jumps from 0.1x to 0.8x its limit in two
-#: periods, which the servo followed at 1.19x [1].
+#: periods, which the servo followed at 1.19x (:func:`step_bounds`) [1].
 ACCELERATION_PERIODS: float = 4.0
 
 
@@ -109,31 +110,43 @@ class PushGovernor:
         self.scale = min(1.0, self.scale + PUSH_RECOVER)
 
 
-def limit_acceleration(
-    velocity: np.ndarray, previous: np.ndarray, max_change: np.ndarray
-) -> np.ndarray:
-    """Joint velocities blended from ``previous`` so that no joint speeds up too fast.
+def step_bounds(
+    measured: np.ndarray,
+    commanded: np.ndarray,
+    track_bound: np.ndarray,
+    previous: np.ndarray,
+    step_max: np.ndarray,
+    dt: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-joint bounds on one period's commanded step, for the IK's QP [rad].
 
-    A joint may slow down (towards and to 0) freely but speed up (or reverse) by at
-    most ``max_change`` per period: the result is ``previous + s (velocity -
-    previous)`` with the largest ``s`` in [0, 1] that keeps every joint within
-    ``[min(previous, 0) - max_change, max(previous, 0) + max_change]``, a blend of two
-    velocities the IK found safe, not a clip of single joints.
+    Two bounds, both containing 0 (so they never make a QP infeasible on their own):
+    the command may not run more than ``track_bound`` ahead of the measured joint (it
+    may always move back towards it), and it may speed up by at most its speed limit
+    per :data:`ACCELERATION_PERIODS` periods (slowing down to rest is free). Inside the
+    QP, the step still keeps every watched pair's minimum distance; the same bounds
+    applied to the QP's step afterwards, joint by joint, turned a step that separated
+    the cutter from the other hand (4.5 -> 15 mm) into one that did not (4.5 mm, then
+    contact).
 
     Args:
-        velocity: Velocities the IK asks for [rad/s].
-        previous: Commanded velocities of the last period [rad/s].
-        max_change: Largest increase per joint this period [rad/s].
+        measured: Measured joint positions [rad].
+        commanded: Commanded joint positions [rad].
+        track_bound: Largest lead of the command over the measured joint [rad].
+        previous: Commanded joint velocities of the last period [rad/s].
+        step_max: Speed limit times the control period, per joint [rad].
+        dt: Control period [s].
 
     Returns:
-        The velocities to command [rad/s].
+        ``(lower, upper)`` step bounds [rad].
     """
-    delta = velocity - previous
-    hi = np.maximum(previous, 0.0) + max_change - previous  # room upwards, >= 0
-    lo = np.minimum(previous, 0.0) - max_change - previous  # room downwards, <= 0
-    over = np.where(delta > hi, hi / np.where(delta > 0, delta, 1.0), 1.0)
-    under = np.where(delta < lo, lo / np.where(delta < 0, delta, -1.0), 1.0)
-    s = float(min(np.min(over), np.min(under), 1.0))
-    if s >= 1.0:
-        return velocity
-    return previous + s * delta
+    room = step_max / ACCELERATION_PERIODS
+    lower = np.maximum(
+        np.minimum(measured - track_bound - commanded, 0.0),
+        np.minimum(previous * dt, 0.0) - room,
+    )
+    upper = np.minimum(
+        np.maximum(measured + track_bound - commanded, 0.0),
+        np.maximum(previous * dt, 0.0) + room,
+    )
+    return lower, upper

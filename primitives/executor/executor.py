@@ -33,12 +33,7 @@ import numpy as np
 from primitives.exceptions import HarvestBTError, InvalidCommandFileError, InvalidPrimitiveError
 from primitives.executor.actions import RUNNERS, Action
 from primitives.executor.arm import ArmContext, quat_from_matrix
-from primitives.executor.compliance import (
-    ACCELERATION_PERIODS,
-    PushGovernor,
-    limit_acceleration,
-    servo_window,
-)
+from primitives.executor.compliance import PushGovernor, servo_window, step_bounds
 from primitives.executor.contacts import ContactMonitor
 from primitives.executor.holds import HoldManager
 from primitives.executor.ik import ARMS, MIN_DISTANCE_M, DualArmIK
@@ -687,7 +682,19 @@ class Executor:
                 self._lim_adr,
                 np.minimum(np.maximum(q.take(self._lim_adr), self._lim_lo), self._lim_hi),
             )
-            v = self.ik.driven_velocity(q, targets, steps)
+            moving = tuple(a for a in ARMS if a in targets or a in steps)
+            b = self._bundles.get(moving)
+            if b is None:
+                b = self._bundles[moving] = _ArmBundle.of(self, moving)
+            bounds = step_bounds(
+                self.data.qpos.take(b.qadr),
+                np.concatenate([self.q_cmd[a] for a in moving]),
+                b.bound,
+                np.concatenate([self.v_cmd[a] for a in moving]),
+                b.step_max,
+                dt,
+            )
+            v = self.ik.driven_velocity(q, targets, steps, bounds)
             self.ik_calls += 1
         moving = tuple(a for a in ARMS if a in targets or a in steps)
         if moving:
@@ -749,9 +756,6 @@ class Executor:
             j = slice(6 * k, 6 * k + 6)
             step[j] *= self.push[arm].update(
                 qm[j] - q_old[j], qv[j], b.bound[j], b.step_max[j] / dt
-            )
-            step[j] = dt * limit_acceleration(
-                step[j] / dt, self.v_cmd[arm], b.step_max[j] / (ACCELERATION_PERIODS * dt)
             )
         step = np.minimum(
             np.maximum(step, np.minimum(qm - b.bound - q_old, 0.0)),

@@ -895,14 +895,18 @@ class DualArmIK:
         q: np.ndarray,
         targets: Mapping[str, tuple[np.ndarray, np.ndarray]],
         joint_steps: Mapping[str, np.ndarray] | None = None,
+        step_bounds: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> np.ndarray | None:
         """:meth:`solve`'s velocity of the driven arm joints only [rad/s].
 
         The joints of the arms in ``targets`` or ``joint_steps``, in ``ARMS`` order, 6
         each (what ``solve(...).take(dofadr)`` gives); None where :meth:`solve` gives
-        zeros (no solution).
+        zeros (no solution). ``step_bounds`` (lower, upper) [rad], in the same order
+        and each containing 0, further bound each joint's step in the QP (the
+        executor's tracking and acceleration bounds: inside the QP, the step it gives
+        still keeps the minimum distances, a step clipped after it may not).
         """
-        _, x = self._solve_columns(q, targets, joint_steps, None)
+        _, x = self._solve_columns(q, targets, joint_steps, None, step_bounds)
         return None if x is None else x / self.dt
 
     def _solve_columns(
@@ -911,6 +915,7 @@ class DualArmIK:
         targets: Mapping[str, tuple[np.ndarray, np.ndarray]],
         joint_steps: Mapping[str, np.ndarray] | None,
         measured: mujoco.MjData | None,
+        step_bounds: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> tuple[_DrivenQP, np.ndarray | None]:
         """The reduced QP's driven arms and its solution ``dq`` [rad] (None: none found)."""
         model = self.model
@@ -954,6 +959,9 @@ class DualArmIK:
         np.subtract(qp.q_lo, qc, out=lower)
         lower *= gain
         np.maximum(lower, qp.neg_vmax_dt, out=lower)
+        if step_bounds is not None:
+            np.maximum(lower, step_bounds[0], out=lower)
+            np.minimum(upper, step_bounds[1], out=upper)
         np.maximum(upper, lower, out=upper)  # a joint beyond its margin: back in, never infeasible
         self.collision_limit.set_driven(driven)
         g, h = self.collision_limit.rows(data, self.dt, qp.cols, measured)
