@@ -27,12 +27,16 @@ ARMS: tuple[ArmName, ...] = ("left", "right")
 #: Builds the retraction primitives of an arm: (arm, holds_something) -> primitives.
 RetractPlan = Callable[[str, bool], list[dict[str, Any]]]
 
-#: Speed of a retraction [fraction of nominal].
-RETRACT_SPEED = 0.6
+#: Speed of a retraction [fraction of nominal]: the nominal home move (a joint-space
+#: minimum-jerk path peaking at half the joints' speed limit). Measured at 0.6 vs 1.0,
+#: colour, 16 seeds per class: retractions were 17-37 s of a failed hard episode; mean
+#: simulated episode 41.6 -> 35.1 s (moderate), harvests 15/6/3 -> 15/7/3, no joint
+#: faster than 0.98x its limit over the demo and oracle moderate seeds 0-3.
+RETRACT_SPEED = 1.0
 
 
 def default_retract_plan(arm: str, holding: bool) -> list[dict[str, Any]]:
-    """Open the tool if it holds something, then go home at a calm speed."""
+    """Open the tool if it holds something, then go home (:data:`RETRACT_SPEED`)."""
     plan: list[dict[str, Any]] = []
     if holding:
         plan.append({"arm": arm, "action": "release", "id": f"retract-{arm}-release"})
