@@ -52,6 +52,7 @@ from harvest_bt.perception.geometry import (
     px_per_m,
 )
 from harvest_bt.perception.grasp_score import leaf_grasp_score
+from harvest_bt.perception.midrib import midrib_line
 from harvest_bt.perception.observation import Observation
 from harvest_bt.perception.peduncle import (
     kink_fit,
@@ -596,8 +597,10 @@ class ColorPerceiver:
     def leaf_grasp_point(self, obs: Observation, truss: TrussRef) -> PointAnswer:
         """Q2: Eq. 4's argmax over the dominant occluding leaf, back-projected on it.
 
-        The leaf's attachment is taken as its pixel nearest the stem's column (the
-        petiole joins the stem).
+        The argmax is taken on the leaf's midrib (pixels within ``grasp_midrib_px`` of
+        the line through its mask's chord midpoints, :mod:`~harvest_bt.perception.midrib`)
+        where a pinch holds the leaf, not on a leaflet beside it. The leaf's attachment
+        is taken as its pixel nearest the stem's column (the petiole joins the stem).
         """
         t0 = time.perf_counter()
         o = self._occ(obs, truss, "leaf_grasp_point")
@@ -616,11 +619,18 @@ class ColorPerceiver:
         centre = (0.5 * (u0 + u1) - cx, 0.5 * (v0 + v1) - cy)
         radius = 0.5 * float(np.hypot(u1 - u0, v1 - v0))
         att = None
+        vv, uu = nonzero(crop)
         if o.stem_u is not None:
-            vv, uu = nonzero(crop)
             i = int(np.argmin(np.abs(uu + cx - o.stem_u) + 0.25 * vv))
             att = (float(uu[i]), float(vv[i]))
-        gs = leaf_grasp_score(crop, centre, radius, att, self.config.grasp)
+        c = self.config
+        rib = midrib_line(crop, c.midrib_bin_px, pixels=(vv, uu)) if c.grasp_midrib_px > 0 else None
+        on_rib = None
+        if rib is not None:
+            on_rib = np.zeros_like(crop)
+            near = rib.distance(uu, vv) <= c.grasp_midrib_px
+            on_rib[vv[near], uu[near]] = True
+        gs = leaf_grasp_score(crop, centre, radius, att, c.grasp, on_rib)
         u, v = gs.pixel[0] + cx, gs.pixel[1] + cy
         full = np.zeros(obs.depth.shape, bool)
         full[cy : cy + crop.shape[0], cx : cx + crop.shape[1]] = crop
@@ -634,6 +644,16 @@ class ColorPerceiver:
             "score": gs.score,
             "room_px": gs.room_px,
             "weights": {k: getattr(self.config.grasp, k) for k in ("near", "attach", "room")},
+            "midrib": None
+            if rib is None
+            else {
+                "point": (rib.origin[0] + cx, rib.origin[1] + cy),
+                "direction": rib.direction,
+                "bins": rib.bins,
+                "rms_px": rib.rms_px,
+                "band_px": c.grasp_midrib_px,
+                "on_midrib": bool(on_rib is not None and on_rib[gs.pixel[1], gs.pixel[0]]),
+            },
         }
         return PointAnswer(
             pixel=(float(u), float(v)),

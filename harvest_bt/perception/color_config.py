@@ -105,6 +105,10 @@ class ColorConfig:
             peduncle is seen in [m].
         depth_window_px: Half size of the depth median window in [px].
         grasp: Weights of the Eq. 4 stand-in.
+        grasp_midrib_px: The leaf grasp point is taken among leaf pixels this close to
+            the leaf's midrib (the line through its mask's chord midpoints) in [px];
+            0 takes it anywhere on the leaf.
+        midrib_bin_px: Bin width along the leaf's long axis for those chords in [px].
     """
 
     red: HueBand = RED_BAND
@@ -165,6 +169,8 @@ class ColorConfig:
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
+    grasp_midrib_px: float = 2.0
+    midrib_bin_px: float = 4.0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.occluded_ratio <= 1.0:
@@ -176,6 +182,12 @@ class ColorConfig:
             raise ValueError(
                 f"ColorConfig.grouping must be 'fruits' or 'blobs', got {self.grouping!r}"
             )
+        if self.grasp_midrib_px < 0:
+            raise ValueError(
+                f"ColorConfig.grasp_midrib_px must be >= 0, got {self.grasp_midrib_px}"
+            )
+        if self.midrib_bin_px <= 0:
+            raise ValueError(f"ColorConfig.midrib_bin_px must be > 0, got {self.midrib_bin_px}")
         lo, hi = self.region_above_m
         if not 0 <= lo < hi:
             raise ValueError(f"ColorConfig.region_above_m needs 0 <= low < high, got {lo}, {hi}")

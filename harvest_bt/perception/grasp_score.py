@@ -12,7 +12,8 @@ terms, each in [0, 1]:
 - room for the hand: the distance transform of the leaf mask, min(1, D(p) / R), so the
   fingers close on leaf, not on its edge.
 Pixels with less than ``min_room_px`` of leaf around them are left out when any
-other pixel qualifies.
+other pixel qualifies. The argmax may be restricted to candidate pixels (the colour
+perceiver passes those on the leaf's midrib, where a pinch holds the leaf best).
 """
 
 from __future__ import annotations
@@ -78,6 +79,7 @@ def leaf_grasp_score(
     hidden_radius_px: float,
     attachment: tuple[float, float] | None,
     weights: GraspScoreWeights | None = None,
+    candidates: NDArray[np.bool_] | None = None,
 ) -> GraspScore:
     """Score every leaf pixel and take the argmax (Eq. 4).
 
@@ -87,6 +89,8 @@ def leaf_grasp_score(
         hidden_radius_px: Radius of the hidden region in [px].
         attachment: (u, v) of the leaf's attachment in [px], None if unknown.
         weights: Weights and scales; defaults when None.
+        candidates: If given, the argmax is taken over the leaf pixels in it (e.g. those
+            on the midrib), over the whole leaf when none of them is on the leaf.
 
     Raises:
         ValueError: The leaf mask is empty.
@@ -107,6 +111,12 @@ def leaf_grasp_score(
         d_att = np.hypot(uu - attachment[0], vv - attachment[1])
         score = score + w.attach * np.minimum(1.0, d_att / w.attach_px)
     allowed = leaf_mask & (dist >= w.min_room_px)
+    if candidates is not None:
+        # On the candidates, with room where some has it; else the whole leaf.
+        on = leaf_mask & candidates
+        allowed = (allowed & candidates) if (allowed & candidates).any() else on
+    if not allowed.any():
+        allowed = leaf_mask & (dist >= w.min_room_px)
     if not allowed.any():
         allowed = leaf_mask
     score_map = np.where(allowed, score, -1.0).astype(np.float32)
