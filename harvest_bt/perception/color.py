@@ -357,6 +357,9 @@ class ColorPerceiver:
             "min_fruit_px": self.config.min_fruit_px,
             "subsample": 2,
         }
+        if refs:
+            # The stems seen in depth, per frame: every question about a truss uses them.
+            ev["stems"] = len(self._stems(f))
         f.trusses = TrussesAnswer(
             trusses=tuple(refs),
             latency_ms=(time.perf_counter() - t0) * 1e3,
