@@ -20,9 +20,12 @@ It sees the images and the calibration, never simulator state:
   offset;
 - pixels to world by Eq. 6 (median depth window, invalid zeros ignored).
 
-Detection runs on the frame subsampled by two; each question then works at full
-resolution in a crop around its truss. Work on one frame is cached (``forget()``
-drops it), so several questions on one frame share it.
+Detection runs on the frame subsampled by two (find_trusses also finds the stems in
+depth there, once per frame: every question about a truss needs them); each question
+then works at full resolution in a crop around its truss. Every HSV band's mask of an
+image comes from one lookup-table pass (:class:`~harvest_bt.perception.segmentation.
+BandTable`). Work on one frame is cached (``forget()`` drops it), so several questions
+on one frame share it: Q2 reuses Q1's occlusion, Q3 its cut-point estimate.
 """
 
 from __future__ import annotations
@@ -97,7 +100,7 @@ class _Frame:
 
 @dataclass
 class _Crop:
-    """A crop of the frame around a truss: HSV, valid depth, red mask, red groups."""
+    """A crop of the frame around a truss: band masks, valid depth, red mask and groups."""
 
     box: Box
     bands: BandMasks
@@ -255,6 +258,7 @@ class ColorPerceiver:
 
     @staticmethod
     def _crop_box(obs: Observation, truss: TrussRef) -> Box:
+        """The crop's box: the truss box grown by 10 cm sideways and 14 cm up."""
         k = obs.intrinsics
         z = obs.world_to_pixel(np.asarray(truss.position, float))[2]
         s = px_per_m(obs, z if z > 0.05 else 0.6)
