@@ -23,9 +23,9 @@ It sees the images and the calibration, never simulator state:
 Detection runs on the frame subsampled by two (find_trusses also finds the stems in
 depth there, once per frame: every question about a truss needs them); each question
 then works at full resolution in a crop around its truss. Every HSV band's mask of an
-image comes from one lookup-table pass (:class:`~harvest_bt.perception.segmentation.
-BandTable`). Work on one frame is cached (``forget()`` drops it), so several questions
-on one frame share it: Q2 reuses Q1's occlusion, Q3 its cut-point estimate.
+image comes from one lookup-table pass (``segmentation.BandTable``). Work on one frame
+is cached (``forget()`` drops it), so several questions on one frame share it: Q2
+reuses Q1's occlusion, Q3 its cut-point estimate.
 """
 
 from __future__ import annotations
