@@ -43,6 +43,11 @@ from harvest_bt.scene import default_scene  # noqa: E402
 from primitives.executor import Executor, Reason  # noqa: E402
 from primitives.executor.arm import quat_from_matrix  # noqa: E402
 
+#: Tool targets of the dual-arm reach [m] (approach +x), both reachable: until this
+#: round the right arm's was (0.42, -0.25, 1.1), which its IK ends 33 mm short of
+#: (``unreachable`` after 5.8 s of pushing at its limits).
+DUAL_TARGETS: dict[str, list[float]] = {"right": [0.45, -0.25, 1.0], "left": [0.45, 0.25, 1.0]}
+
 
 def _run(ex: Executor, handles: list, max_steps: int = 4000) -> None:  # noqa: ANN001
     for _ in range(max_steps):
@@ -114,7 +119,9 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
         sc = default_scene(0)
         model, data = sc.model, sc.make_data()
     ex = Executor(model, data)
-    targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
+    targets = DUAL_TARGETS
+
+    failed: list[str] = []
 
     def reach_and_home() -> None:
         hs = [
@@ -122,7 +129,13 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
             for a, p in targets.items()
         ]
         _run(ex, hs)
-        _run(ex, [ex.submit({"arm": a, "action": "home"}) for a in targets])
+        homes = [ex.submit({"arm": a, "action": "home"}) for a in targets]
+        _run(ex, homes)
+        failed.extend(
+            f"{h.arm} {h.action}: {ex.poll(h).reason.value}"
+            for h in hs + homes
+            if not ex.poll(h).ok
+        )
 
     wall = sim = cpu = 0.0
     rt_cpu = []
@@ -174,6 +187,7 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
         "physics_share": physics / timed_cpu,
         "load": os.getloadavg()[0],
         "sim_s": sim,
+        "failed": len(failed),
     }
 
 
@@ -256,7 +270,7 @@ def step_breakdown(repeats: int) -> tuple[float, list[tuple[str, float]]]:
     timed.wrap(ex.ik, "_arm_frame_residual", "frame tasks")
     timed.wrap(ex, "_observe", "observe")
     timed.wrap(ex, "poll", "poll")
-    targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
+    targets = DUAL_TARGETS
     saved = executor_module.mujoco
     executor_module.mujoco = _PhysicsClock(timed)
     try:
@@ -344,7 +358,7 @@ def physics_stages(scene: str, repeats: int) -> tuple[dict[str, float], list[tup
         sc = default_scene(0)
         model, data = sc.model, sc.make_data()
     ex = Executor(model, data)
-    targets = {"right": [0.42, -0.25, 1.1], "left": [0.42, 0.25, 1.1]}
+    targets = DUAL_TARGETS
     for t in data.timer:
         t.duration, t.number = 0.0, 0
     nefc = ncon = iters = 0.0
@@ -459,7 +473,8 @@ def main(argv: list[str] | None = None) -> int:
         sp = dual_arm_speed(scene, 3 if args.quick else 10)
         rows.append(
             (
-                f"dual-arm reach, {scene} scene: sim s per wall s (IK at 100 Hz)",
+                f"dual-arm reach, {scene} scene: sim s per wall s (IK at 100 Hz)"
+                + (f" [{sp['failed']} primitives failed]" if sp["failed"] else ""),
                 f"{sp['rt']:.1f}x",
                 ">= 40x" if scene == "robot" else "-",
                 ok(sp["rt"] >= 40.0) if scene == "robot" else "-",

@@ -363,6 +363,25 @@ def test_move_base_slides_the_base_and_the_arms_hold():
         ex.submit({"arm": "left", "action": "move", "target": [0.45, 0.2, 1.1]})
 
 
+def test_home_error_follows_the_rail():
+    """A home's reported error is against the home pose at the current rail (the cached
+    home tool position is recomputed after the base moved)."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    for rail in (0.0, -0.3):
+        if rail:
+            assert _run(ex, ex.move_base(rail)).ok
+        move = {
+            "arm": "right",
+            "action": "move",
+            "target": [0.45, rail - 0.25, 1.0],
+            "approach": [1.0, 0.0, 0.0],
+        }
+        assert _run(ex, ex.submit(move)).ok
+        r = _run(ex, ex.submit({"arm": "right", "action": "home"}))
+        assert r.ok and r.final_error_mm <= 2.0, (rail, r)
+
+
 def test_move_base_into_the_bin_is_refused_before_moving():
     model, data = robot_only()
     ex = Executor(model, data)
