@@ -148,6 +148,16 @@ def rachises(
     return labels, [(mg[0], mg[1], mg[2]) for mg in merged]
 
 
+def _closer(du: float, dv: float, limit: float) -> bool:
+    """``np.hypot(du, dv) < limit``, decided from squares unless within rounding of it."""
+    d2 = du * du + dv * dv
+    if d2 < limit * limit * (1.0 - 1e-9):
+        return True
+    if d2 > limit * limit * (1.0 + 1e-9):
+        return False
+    return bool(np.hypot(du, dv) < limit)
+
+
 def _np_median(values: NDArray[np.floating]) -> float:
     """``np.median`` of a 1D array without NaN, in the array's own precision, faster."""
     n = values.size
@@ -295,13 +305,12 @@ def fruit_groups(
     pv, pu = pv + y0, pu + x0
     fruits: list[tuple[float, float, float, int]] = []  # u, v, r_px, blob index
     blob_of = {b.label: i for i, b in enumerate(blobs)}
-    hypot = np.hypot  # the same libm hypot as on arrays, on scalars (few fruit per frame)
     cand_u, cand_v = pu[order].tolist(), pv[order].tolist()
     cand_r = dt[pv[order] - y0, pu[order] - x0].tolist()
     cand_l = labels[pv[order], pu[order]].tolist()
     for u, v, r, lab in zip(cand_u, cand_v, cand_r, cand_l, strict=True):
         u, v = float(u), float(v)
-        if any(hypot(fu - u, fv - v) < 0.9 * max(fr, r) for fu, fv, fr, _ in fruits):
+        if any(_closer(fu - u, fv - v, 0.9 * max(fr, r)) for fu, fv, fr, _ in fruits):
             continue
         bi = blob_of.get(int(lab))
         if bi is None or r < c.fruit_min_radius_m * s_px[bi]:
