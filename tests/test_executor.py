@@ -221,6 +221,42 @@ def test_collision_candidates_cover_every_pair_in_range(scene):
     assert in_range > 500, in_range
 
 
+def test_candidate_model_with_many_pair_classes_still_proposes_every_pair():
+    """Past 32 pairs of geom classes the bits cannot encode the list: every listed geom
+    collides with every other (a superset the caller filters), none is missed."""
+    from primitives.executor.ik import candidate_model
+
+    model, data = robot_only()
+    ex = Executor(model, data)
+    geoms = list(ex.ik.arms["left"].geoms) + list(ex.ik.arms["right"].geoms)[:5]
+    pairs = [
+        (a, b)
+        for i, a in enumerate(geoms)
+        for b in geoms[i + 1 :]
+        if model.body_weldid[model.geom_bodyid[a]] != model.body_weldid[model.geom_bodyid[b]]
+    ]
+    cand = candidate_model(model, pairs, 0.05)
+    assert set(cand.geom_contype[geoms]) == {1}  # the fallback, not the bit encoding
+    d = mujoco.MjData(model)
+    ft = np.empty(6)
+    rng = np.random.default_rng(2)
+    near = 0
+    for _ in range(40):
+        d.qpos[:] = data.qpos
+        for arm in ("left", "right"):
+            idx = ex.ik.arms[arm]
+            q = d.qpos[idx.qadr] + rng.uniform(-1.0, 1.0, 6)
+            d.qpos[idx.qadr] = np.clip(q, idx.lower, idx.upper)
+        mujoco.mj_kinematics(model, d)
+        mujoco.mj_collision(cand, d)
+        found = {(min(g), max(g)) for g in d.contact.geom[: d.ncon].tolist()}
+        for a, b in pairs:
+            if mujoco.mj_geomDistance(model, d, a, b, 0.049, ft) < 0.049:
+                near += 1
+                assert (min(a, b), max(a, b)) in found, (a, b)
+    assert near > 100, near
+
+
 def test_busy_arm_and_invalid_primitive_raise():
     model, data = robot_only()
     ex = Executor(model, data)

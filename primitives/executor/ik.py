@@ -364,7 +364,7 @@ def candidate_model(
         for g, c in geom_class.items():
             contype[g] = bit_ct.get(c, 0)
             conaffinity[g] = bit_ca.get(c, 0)
-    else:  # pragma: no cover - no scene of the project has that many
+    else:  # no scene of the project has that many (tested with a made-up pair list)
         for g in geom_class:
             contype[g] = conaffinity[g] = 1
     # Stored as C ints (bit 31 wraps to the sign bit, the same bits).
