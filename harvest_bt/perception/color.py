@@ -20,9 +20,9 @@ It sees the images and the calibration, never simulator state:
   offset;
 - pixels to world by Eq. 6 (median depth window, invalid zeros ignored).
 
-Detection runs on the frame subsampled by two (find_trusses also finds the stems in
-depth there, once per frame: every question about a truss needs them); each question
-then works at full resolution in a crop around its truss. Every HSV band's mask of an
+Detection runs on the frame subsampled by two (the stems in depth too, once per frame,
+by the first question that needs them); each question then works at full resolution in
+a crop around its truss. Every HSV band's mask of an
 image comes from one lookup-table pass (``segmentation.BandTable``). Work on one frame
 is cached (``forget()`` drops it), so several questions on one frame share it: Q2
 reuses Q1's occlusion, Q3 its cut-point estimate.
@@ -361,9 +361,6 @@ class ColorPerceiver:
             "min_fruit_px": self.config.min_fruit_px,
             "subsample": 2,
         }
-        if refs:
-            # The stems seen in depth, per frame: every question about a truss uses them.
-            ev["stems"] = len(self._stems(f))
         f.trusses = TrussesAnswer(
             trusses=tuple(refs),
             latency_ms=(time.perf_counter() - t0) * 1e3,
