@@ -594,6 +594,12 @@ class _DrivenQP:
         lower: Likewise; the pairs' rows have no lower bound.
         sense: Constraint types of the QP (all inequalities; daqp does not write it).
         no_rows: A constraint matrix with no rows.
+        hess: Scratch Hessian of the QP (rewritten whole on every solve).
+        c: Scratch linear term of the QP.
+        blocks: Per driven arm, its 6 x 6 block of ``hess`` and 6 entries of ``c``
+            (views).
+        upper_cols: The simple-bound part of ``upper`` (a view).
+        lower_cols: The simple-bound part of ``lower`` (a view).
     """
 
     cols: np.ndarray
@@ -609,6 +615,11 @@ class _DrivenQP:
     lower: np.ndarray
     sense: np.ndarray
     no_rows: np.ndarray
+    hess: np.ndarray
+    c: np.ndarray
+    blocks: dict[str, tuple[np.ndarray, np.ndarray]]
+    upper_cols: np.ndarray
+    lower_cols: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -799,20 +810,29 @@ class DualArmIK:
             cols = np.concatenate([self.arms[a].dofadr for a in arms])
             n = len(cols) + len(self.pairs)
             lower = np.full(n, -1e30)  # rows have no lower bound
+            upper = np.empty(n)
+            hess = np.empty((len(cols), len(cols)))
+            c = np.empty(len(cols))
+            offsets = {a: 6 * k for k, a in enumerate(arms)}
             qp = _DrivenQP(
                 cols=cols,
                 qadr=self._qadr_of_dof[cols].copy(),
-                offsets={a: 6 * k for k, a in enumerate(arms)},
+                offsets=offsets,
                 q_lo=self._q_lo[cols].copy(),
                 q_hi=self._q_hi[cols].copy(),
                 vmax_dt=self._vmax[cols] * self.dt,
                 posture=self._posture_q[self._qadr_of_dof[cols]].copy(),
                 eye=np.eye(len(cols)),
                 neg_vmax_dt=-(self._vmax[cols] * self.dt),
-                upper=np.empty(n),
+                upper=upper,
                 lower=lower,
                 sense=np.zeros(n, dtype=np.int32),
                 no_rows=np.zeros((0, len(cols))),
+                hess=hess,
+                c=c,
+                blocks={a: (hess[o : o + 6, o : o + 6], c[o : o + 6]) for a, o in offsets.items()},
+                upper_cols=upper[: len(cols)],
+                lower_cols=lower[: len(cols)],
             )
             self._driven[driven] = qp
         return qp
@@ -930,29 +950,32 @@ class DualArmIK:
         mu = 0.0
         for arm, (pos, quat) in targets.items():
             j, e, m = self._arm_frame_residual(arm, pos, quat)
-            residuals.append((qp.offsets[arm], j, e))
+            residuals.append((arm, j, e))
             mu += m
         # Posture task (identity Jacobian on the driven dofs; hinges, so q - q*), the
-        # damping, then each arm's block of its frame task or joint step.
+        # damping, then each arm's block of its frame task or joint step (written into
+        # the driven set's buffers and their per-arm views: no array is allocated).
         qc = q.take(qp.qadr)
         p2 = self._posture_w * self._posture_w
-        hess = qp.eye * (p2 + IK_DAMPING + mu)
-        c = qc - qp.posture
+        hess, c, blocks = qp.hess, qp.c, qp.blocks
+        np.multiply(qp.eye, p2 + IK_DAMPING + mu, out=hess)
+        np.subtract(qc, qp.posture, out=c)
         c *= p2
-        for o, j, e in residuals:
-            hess[o : o + 6, o : o + 6] += j.T @ j
-            c[o : o + 6] -= e @ j
+        for arm, j, e in residuals:
+            h_arm, c_arm = blocks[arm]
+            h_arm += j.T @ j
+            c_arm -= e @ j
         w2 = _JOINT_STEP_W2
         for arm, step in joint_steps.items():
-            o = qp.offsets[arm]
-            hess[o : o + 6, o : o + 6] += _EYE6_W2
-            c[o : o + 6] -= w2 * np.asarray(step, dtype=float)
+            h_arm, c_arm = blocks[arm]
+            h_arm += _EYE6_W2
+            c_arm -= w2 * np.asarray(step, dtype=float)
         # Configuration limit (mink's gain) and velocity limit as simple bounds on dq,
         # then the collision rows' bounds (buffers of the driven set; daqp copies them).
         n = len(qp.cols)
         gain = self._cfg_gain
-        upper = qp.upper[:n]
-        lower = qp.lower[:n]
+        upper = qp.upper_cols
+        lower = qp.lower_cols
         np.subtract(qp.q_hi, qc, out=upper)
         upper *= gain
         np.minimum(upper, qp.vmax_dt, out=upper)
