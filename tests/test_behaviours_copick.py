@@ -192,13 +192,13 @@ def test_a_cut_through_the_leaves_can_harvest():
 
 def test_cut_short_with_the_leaf_held_lets_go_and_cuts_again():
     # every approach of the first cut ends short with the hand holding the leaf up
-    rt, world, ex, per = fake_runtime([[0.6]], script={"cut_and_grip": ["collision"] * 3})
+    rt, world, ex, per = fake_runtime([[0.6]], script={"cut_and_grip": ["collision"] * 4})
     assert rt.run(max_sim_time=120)
     o = outcome()
     assert o.outcome == "harvested"
     acts = actions(rt)
     tail = acts[acts.index(("right", "lift")) :]
-    assert tail.count(("left", "cut_and_grip")) == 4  # 3 approaches, then the hand away
+    assert tail.count(("left", "cut_and_grip")) == 5  # 4 tries, then with the hand away
     i = tail.index(("right", "release"))
     assert ("right", "home") in tail[i : i + 3]  # the hand out of the way before the 4th
     assert tail[i:].index(("left", "cut_and_grip")) > tail[i:].index(("right", "home"))
@@ -209,6 +209,25 @@ def test_cut_short_with_the_leaf_held_lets_go_and_cuts_again():
     assert cuts[-1] == cuts[0]
     qs = [d.node for d in rt.decisions.decisions if d.question == "cut_point"]
     assert "CutAndGrip (hand away)" not in qs
+
+
+def test_a_short_cut_is_retried_farther_from_the_stem_then_from_other_sides():
+    rt, world, ex, per = fake_runtime([[]], script={"cut_and_grip": ["collision"] * 3})
+    assert rt.run(max_sim_time=120)
+    assert outcome().outcome == "harvested"
+    cuts = [p["json"] for p in rt.channel.report() if p["json"]["action"] == "cut_and_grip"]
+    assert len(cuts) == 4
+    first, shifted = cuts[0], cuts[1]
+    # the same approach, the target 12 mm along the peduncle towards the fruit
+    assert shifted["approach"] == first["approach"]
+    step = [b - a for a, b in zip(first["target"], shifted["target"], strict=True)]
+    assert sum(c * c for c in step) ** 0.5 == pytest.approx(0.012, abs=1e-4)
+    truss = world.trusses[0].position
+    to_fruit = [t - a for a, t in zip(first["target"], truss, strict=True)]
+    assert sum(s * f for s, f in zip(step, to_fruit, strict=True)) > 0.0
+    # then the executor's own approach and one from above, at the first target
+    assert [c["approach"] for c in cuts[2:]] == [[1.0, 0.0, 0.0], [0.3, 0.0, -0.954]]
+    assert all(c["target"] == first["target"] for c in cuts[2:])
 
 
 def test_cut_blocked_fails_truss_retracts_cutter_and_frees_leaf():

@@ -17,6 +17,13 @@ STEREO_CUT_OFFSET = (0.0, 0.06, 0.06)
 
 CutSource = Literal["perceiver", "offset"]
 
+#: Approaches tried when the cutter's reach ends short: the executor's own (+x, made
+#: perpendicular to the peduncle), then from above.
+RETRY_APPROACHES: tuple[tuple[float, float, float], ...] = ((1.0, 0.0, 0.0), (0.3, 0.0, -0.954))
+#: A retry may move the cut target this far along the peduncle, away from the stem [m]
+#: (a 60-80 mm peduncle cut at 55 % stays inside the executor's cuttable 15-85 %).
+STEM_CLEARANCE_SHIFT_M = 0.012
+
 
 class CutAndGrip(PrimitiveAction, PerceivingNode):
     """Find the cut point and send ``cut_and_grip`` on the left arm.
@@ -38,9 +45,10 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             ``normal`` also an approach perpendicular to it, towards the plant and
             inwards (:func:`harvest_bt.behaviours.work_pose.cut_approach_across`).
             False: neither.
-        reach_retries: Further approaches tried when the cutter's reach ends short
-            (``collision``, ``ik_stalled``, ``unreachable``): the executor's own
-            (+x, made perpendicular to the axis), then from above.
+        reach_retries: Further tries when the cutter's reach ends short
+            (``collision``, ``ik_stalled``, ``unreachable``): the same approach with the
+            target :data:`STEM_CLEARANCE_SHIFT_M` farther from the stem along the
+            peduncle, then :data:`RETRY_APPROACHES`.
         reuse_cut_point: Use the target's last cut point answer (``cut_point`` on the
             blackboard, e.g. seen with the leaf held up) instead of asking again; asks
             when there is none.
@@ -61,7 +69,7 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         speed: float = 1.0,
         approach: str = "normal",
         across_peduncle: bool = True,
-        reach_retries: int = 2,
+        reach_retries: int = 3,
         reuse_cut_point: bool = False,
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
@@ -109,8 +117,14 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             primitive["cut_axis"] = rounded(axis)
         if self.approach == "normal" and self.across_peduncle and axis is not None:
             primitive["approach"] = rounded(cut_approach_across(axis))
-            for alt in ([1.0, 0.0, 0.0], [0.3, 0.0, -0.954])[: max(self.reach_retries, 0)]:
-                self._alternatives.append(dict(primitive, approach=alt))
+            alternatives = [dict(primitive, approach=list(alt)) for alt in RETRY_APPROACHES]
+            out = self._away_from_stem(point, axis, target)
+            if out is not None:
+                # The cutter's body meets the stem first when the cut point is close to
+                # it: the same approach farther out along the peduncle, still within the
+                # span the blades may cut.
+                alternatives.insert(0, dict(primitive, target=out))
+            self._alternatives = alternatives[: max(self.reach_retries, 0)]
         if self.approach != "normal":
             try:
                 fields, self.last_approach = approach_fields(
@@ -125,6 +139,19 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
                 raise NodeFailure("failed", "approach", f"{self.name}: {exc}") from exc
             primitive.update(fields)
         return [primitive]
+
+    @staticmethod
+    def _away_from_stem(point: list[float], axis: list[float], target: Any) -> list[float] | None:
+        """The cut point moved along ``axis`` towards the truss's fruit, or None."""
+        pos = getattr(target, "position", None)
+        if pos is None:
+            return None
+        a = [float(c) for c in axis]
+        towards = sum(ai * (float(p) - c) for ai, p, c in zip(a, pos, point, strict=True))
+        sign = 1.0 if towards >= 0.0 else -1.0
+        return [
+            round(c + sign * STEM_CLEARANCE_SHIFT_M * ai, 5) for c, ai in zip(point, a, strict=True)
+        ]
 
     @staticmethod
     def _axis(answer: Any, point: list[float], target: Any) -> list[float] | None:
