@@ -374,7 +374,10 @@ def _arc_plan(ctx: ArmContext, points: list[np.ndarray], quat: np.ndarray, speed
 
 
 def run_release(ctx: ArmContext, p: Any) -> Action:
-    """Open the tool (to ``grip_width`` or fully) and let go of what it holds."""
+    """Open the tool (to ``grip_width`` or fully) and let go of what it holds.
+
+    The opening stops short of the other arm (:meth:`ArmContext.open_tool`).
+    """
     ex = ctx.ex
     actuator = GRIP_ACTUATOR[ctx.arm]
     width = p.grip_width if p.grip_width is not None else ex.tool_range(actuator)[1]
@@ -382,10 +385,7 @@ def run_release(ctx: ArmContext, p: Any) -> Action:
     ex.contacts.set_ignored(ctx.arm, [])
     if ctx.arm == "left":
         ctx.set_tool(BLADE_ACTUATOR, 0.0)
-    opened = yield from _close_tool(ctx, actuator, width)
-    if not opened:
-        return Reason.TIMEOUT, f"the tool did not open to {width * 1000:.0f} mm"
-    return Reason.OK, ""
+    return (yield from ctx.open_tool(actuator, width, TOOL_TIMEOUT_S))
 
 
 def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:

@@ -49,6 +49,20 @@ JOINT_PATH_SPEED_FRACTION: float = 0.5
 TRANSIT_MIN_DISTANCE_M: float = 0.12
 #: Peak tool speed of such a transit as a fraction of the tool speed cap.
 TRANSIT_TOOL_SPEED_FRACTION: float = 0.8
+#: An opening tool stops where a watched pair of the geoms it moves (fingers, claws) is
+#: this much past its minimum distance [m]: the IK keeps the pairs apart but does not
+#: move the fingers, and a hand opening beside the cutter 23 mm away touched it four
+#: periods later (oracle moderate seed 23, ``release``).
+TOOL_CLEARANCE_MARGIN_M: float = 0.002
+#: A tool stopped short of the other arm has still let go once it opened this much
+#: beyond where it started [m] (each pad 2.5 mm off a leaf or a peduncle).
+LET_GO_OPENING_M: float = 0.005
+#: Within this much past its minimum distance [m], an opening tool's target moves ...
+TOOL_SLOW_ZONE_M: float = 0.03
+#: ... this much per period [m] (its servo otherwise opens 20 mm in one period).
+TOOL_SLOW_STEP_M: float = 0.001
+#: Longest an opening tool waits for the other arm to move clear [s].
+TOOL_CLEARANCE_WAIT_S: float = 2.0
 #: Pre-grasp distance per tool [m]: the hand's 100 mm fingers start clear of a leaf
 #: whose half-width is 70-100 mm; the cutter's jaws are short.
 TOOL_PREGRASP_DISTANCE_M: dict[str, float] = {"right": 0.14, "left": PREGRASP_DISTANCE_M}
@@ -105,6 +119,8 @@ class ArmContext:
         self.last_transit: TransitPlan | None = None
         self.progress_target: np.ndarray | None = None
         self.progress_quat: np.ndarray | None = None
+        self._tool_pairs: list[tuple[int, int, float]] | None = None
+        self._fromto = np.empty(6)
 
     # -- measurements -------------------------------------------------------------
     @property
@@ -134,6 +150,92 @@ class ArmContext:
     def set_tool(self, actuator: str, value: float) -> None:
         """Command a tool actuator (clipped to its control range)."""
         self.ex.set_tool(actuator, value)
+
+    def tool_pairs(self) -> list[tuple[int, int, float]]:
+        """Watched pairs ``(geom, geom, min distance)`` of the geoms this arm's tools move.
+
+        Geoms on a body with a joint that is not one of the arm's (finger and claw
+        links): the IK holds them, so only the tool's opening can close these pairs.
+        """
+        if self._tool_pairs is None:
+            m = self.ex.model
+            own = {int(j) for j in self.index.joints}
+            moved = set()
+            for g in self.index.geoms:
+                b = int(m.geom_bodyid[g])
+                first = int(m.body_jntadr[b])
+                if any(j not in own for j in range(first, first + int(m.body_jntnum[b]))):
+                    moved.add(int(g))
+            self._tool_pairs = [p for p in self.ex.arm_pairs[self.arm] if {p[0], p[1]} & moved]
+        return self._tool_pairs
+
+    def tool_clearance(self, reach: float) -> tuple[float, str]:
+        """Smallest margin over the :meth:`tool_pairs`: distance minus minimum [m].
+
+        Pairs farther than their minimum plus ``reach`` [m] count as ``reach``.
+        Returns the margin and the nearest pair described ("" when none is within).
+        """
+        m, d = self.ex.model, self.ex.data
+        best, near = reach, ""
+        fromto = self._fromto
+        for a, b, dmin in self.tool_pairs():
+            dist = mujoco.mj_geomDistance(m, d, a, b, dmin + best, fromto)
+            if dist < dmin + best - 1e-9:  # (mj_geomDistance gives the cap beyond it)
+                best = dist - dmin
+                na, nb = (m.geom(g).name or m.body(m.geom_bodyid[g]).name for g in (a, b))
+                near = f"{na} {dist * 1000:.0f} mm from {nb} (min {dmin * 1000:.0f} mm)"
+        return best, near
+
+    def open_tool(
+        self, actuator: str, width: float, timeout: float
+    ) -> Generator[None, None, tuple[Reason, str]]:
+        """Open a tool towards ``width`` [m] without touching the other arm.
+
+        The fingers and claws are no IK joints, and a servo opens them 20 mm in one
+        period, so: while a :meth:`tool_pairs` pair is within its minimum distance plus
+        :data:`TOOL_SLOW_ZONE_M`, the tool's target moves :data:`TOOL_SLOW_STEP_M` per
+        period; within the minimum plus :data:`TOOL_CLEARANCE_MARGIN_M` it holds its
+        opening: it ends there once open :data:`LET_GO_OPENING_M` or more, else waits
+        for the pair to clear and opens on (the time paused, up to
+        :data:`TOOL_CLEARANCE_WAIT_S`, does not count against ``timeout`` [s]). Yields
+        once per period; returns ``(ok, "")`` once within 1 mm of ``width``, or at the
+        end when it opened :data:`LET_GO_OPENING_M` or more (it let go);
+        ``(collision, the near pair)`` when a pair kept it from opening that far;
+        ``(timeout, ...)`` otherwise.
+        """
+        start = self.tool_width(actuator)
+        end = self.now + timeout
+        waited = 0.0
+        near = ""
+        while True:
+            opened = self.tool_width(actuator)
+            if abs(opened - width) < 1e-3:
+                return Reason.OK, ""
+            if self.now >= end + waited - 1e-9:
+                break
+            near = ""
+            margin, pair = self.tool_clearance(TOOL_SLOW_ZONE_M)
+            if margin < TOOL_CLEARANCE_MARGIN_M:
+                near = pair
+                if waited >= TOOL_CLEARANCE_WAIT_S or opened - start >= LET_GO_OPENING_M:
+                    self.set_tool(actuator, opened)
+                    break
+                waited += self.ex.control_dt
+                target = opened  # hold where it is
+            elif margin < TOOL_SLOW_ZONE_M:
+                step = TOOL_SLOW_STEP_M
+                current = float(self.ex.data.ctrl[self.ex.actuator_id(actuator)])
+                target = current + float(np.clip(width - current, -step, step))
+            else:
+                target = width
+            self.set_tool(actuator, target)
+            yield
+        opened = self.tool_width(actuator)
+        if opened - start >= LET_GO_OPENING_M:
+            return Reason.OK, ""
+        if near:
+            return Reason.COLLISION, f"stopped opening at {opened * 1000:.0f} mm: {near}"
+        return Reason.TIMEOUT, f"the tool did not open to {width * 1000:.0f} mm"
 
     def hold(self) -> None:
         """Stop driving the arm: it holds its commanded joint positions."""
