@@ -61,6 +61,7 @@ from harvest_bt.perception.peduncle import (
     kink_fit,
     near_stem_fit,
     peduncle_prior,
+    stem_prior,
     strand_extension,
 )
 from harvest_bt.perception.segmentation import (
@@ -899,6 +900,27 @@ class ColorPerceiver:
         xy = obs.pixel_to_world(st[1], st[2], st[3] + self.config.stem_radius_m)[:2]
         return xy, "image"
 
+    def _stem_near_fruit(self, obs: Observation, g: Group) -> NDArray[np.float64] | None:
+        """World (x, y) of the stem seen in depth behind the truss and nearest its fruit.
+
+        For when the strand does not lead to a stem (a leaf hides the peduncle): among
+        the stems behind the fruit (as in :meth:`_stem_axis`), the one nearest the
+        fruit's centroid horizontally, within ``stem_fruit_reach_m``; else None.
+        """
+        c = self.config
+        cam = obs.cam_to_world[:2, 3]
+        fruit = obs.pixel_to_world(g.centroid[0], g.centroid[1], g.depth + c.fruit_radius_m)
+        reach = float(np.linalg.norm(fruit[:2] - cam)) + c.stem_behind_m
+        best, best_d = None, c.stem_fruit_reach_m
+        for st in self._stems(self._frame(obs)):
+            xy = np.asarray(st.xy, float)
+            if float(np.linalg.norm(xy - cam)) < reach:
+                continue
+            d = float(np.linalg.norm(xy - fruit[:2]))
+            if d < best_d:
+                best, best_d = xy, d
+        return best
+
     def _estimate_cut(
         self,
         obs: Observation,
@@ -933,6 +955,10 @@ class ColorPerceiver:
             top = pts[order[: max(3, len(pts) // 20)]].mean(0)
             near = np.linalg.norm(pts - top, axis=1) < c.peduncle_fit_m
             stem, ev["stem_from"] = self._stem_axis(obs, roi, g, pts)
+            if stem is None:
+                stem = self._stem_near_fruit(obs, g)
+                if stem is not None:
+                    ev["stem_from"] = "depth_near_fruit"
             kink = None if stem is None else kink_fit(self.config, pts, stem)
             zone = None if stem is None or kink is not None else near_stem_fit(c, pts, stem)
             if kink is not None:
@@ -957,7 +983,21 @@ class ColorPerceiver:
                 n2 = float(dxy @ dxy)
                 slope = float(-d[2] / np.sqrt(max(n2, 1e-9)))
                 source = "peduncle"
-                if stem is not None and n2 > 1e-4:
+                far = None
+                if stem is not None:
+                    far = percentile(np.linalg.norm(pts[:, :2] - stem, axis=1), 5.0)
+                    ev["strand_from_stem_m"] = far
+                length = 4.0 * float(sv[0]) / np.sqrt(len(q))
+                ev["fit_length_m"] = float(length)
+                if (
+                    far is not None
+                    and far > c.peduncle_zone_m
+                    and (length < c.rachis_piece_m or slope < c.rachis_min_slope)
+                ):
+                    # Seen only far from the stem, and short or flat: a calyx or a
+                    # fragment, not a line that leads to the peduncle.
+                    source = "stem_prior"
+                elif stem is not None and n2 > 1e-4:
                     t = float((stem - ctr[:2]) @ dxy) / n2
                     anchor = ctr + d * (t + c.stem_radius_m / np.sqrt(n2))
                     if slope > np.tan(c.max_peduncle_tilt):
@@ -966,12 +1006,31 @@ class ColorPerceiver:
                         # of nominal tilt would leave it, and use that tilt.
                         d, anchor = peduncle_prior(self.config, ctr + d * t, stem, dxy, slope)
                         source = "peduncle_prior"
+                    elif far is not None and far > c.peduncle_zone_m:
+                        # A rachis piece seen far from the stem: its line leads back to
+                        # the stem, the peduncle (hidden) at nominal tilt from there.
+                        d, anchor = peduncle_prior(self.config, ctr + d * t, stem, dxy, slope)
+                        source = "rachis_prior"
                 ev["stem_axis_xy"] = None if stem is None else [float(x) for x in stem]
                 ev["fit_slope"] = slope
-                p = anchor + d * c.cut_fraction * c.peduncle_length_m
-                axis = tuple(float(x) for x in d)
                 ev["fit_points"] = int(near.sum())
                 ev["fit_spread_m"] = [float(x) for x in sv / np.sqrt(len(q))]
+                if source != "stem_prior":
+                    p = anchor + d * c.cut_fraction * c.peduncle_length_m
+                    axis = tuple(float(x) for x in d)
+        if p is None:
+            stem_xy = ev.get("stem_axis_xy")
+            if stem_xy is None and "stem_from" not in ev:
+                stem_xy = self._stem_near_fruit(obs, g)
+                ev["stem_from"] = "none" if stem_xy is None else "depth_near_fruit"
+            elif stem_xy is None and strand is not None:
+                stem_xy = stem
+            if stem_xy is not None:
+                fruit = obs.pixel_to_world(g.centroid[0], g.centroid[1], g.depth + c.fruit_radius_m)
+                p, d = stem_prior(c, np.asarray(stem_xy, float), fruit)
+                axis = tuple(float(x) for x in d)
+                source = "stem_prior"
+                ev["stem_axis_xy"] = [float(x) for x in stem_xy]
         if p is None:
             top = obs.pixel_to_world(
                 0.5 * (g.box[0] + g.box[2]), g.box[1], g.depth + c.fruit_radius_m

@@ -103,6 +103,18 @@ class ColorConfig:
         fruit_min_radius_m: Smallest visible fruit radius counted as a fruit in [m].
         fallback_offset_m: Cut point = truss top centre + this world offset when no
             peduncle is seen in [m].
+        stem_fruit_reach_m: When the strand does not lead to a stem, the stem seen in
+            depth behind the truss and nearest its fruit (horizontally), within this,
+            is taken for its own (scenes: fruit 0.10-0.22 m from their stem, plants
+            >= 0.2 m apart) [m].
+        rachis_piece_m: A strand seen only farther than ``peduncle_zone_m`` from the
+            stem is a rachis piece (its line leads back to the stem) when at least this
+            long in 3D and ...
+        rachis_min_slope: ... at least this steep (rise over run); else (a calyx, a
+            flat fragment) the cut point comes from the stem and the fruit [-].
+        truss_hang_m: Cut point height above the seen fruit's centroid assumed when no
+            peduncle or rachis line is seen (scenes: 0.09-0.18 m, the higher when a
+            leaf hides the truss's top) [m].
         depth_window_px: Half size of the depth median window in [px].
         grasp: Weights of the Eq. 4 stand-in.
         grasp_midrib_px: The leaf grasp point is taken among leaf pixels this close to
@@ -167,6 +179,10 @@ class ColorConfig:
     rachis_one_line_m: float = 0.035
     fruit_min_radius_m: float = 0.008
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
+    stem_fruit_reach_m: float = 0.25
+    rachis_piece_m: float = 0.03
+    rachis_min_slope: float = 0.3
+    truss_hang_m: float = 0.14
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
     grasp_midrib_px: float = 2.0
