@@ -84,6 +84,21 @@ from harvest_bt.perception.truss_groups import (
 
 Box = tuple[int, int, int, int]
 
+# Sources that saw the peduncle or the rachis line leading to it.
+_SEEN = ("peduncle_kink", "peduncle_near_stem", "peduncle", "peduncle_prior", "rachis_prior")
+# Typical 3D error of each source's cut point [m] (p90 over the copick hard and moderate
+# seeds 0-15, every Q3 asked: kink 6 mm, priors 22 mm, stem_prior with the truss top
+# hidden 40 mm, near-stem fits 4 answers of which 2 > 100 mm, straight fits 3 > 290 mm).
+_EXPECTED_ERROR_M = {
+    "peduncle_kink": 0.007,
+    "peduncle_near_stem": 0.05,
+    "peduncle_prior": 0.025,
+    "rachis_prior": 0.025,
+    "peduncle": 0.1,
+    "stem_prior": 0.04,
+    "fallback_offset": 0.15,
+}
+
 
 @dataclass
 class _Frame:
@@ -155,6 +170,23 @@ class _Occ:
     leaf: NDArray[np.bool_] | None
     leaf_box: Box | None
     fruit_cover: float
+
+
+def _line_fit(
+    q: NDArray[np.float64],
+) -> tuple[
+    NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float
+]:
+    """A 3D line through points: points, centre, singular values, direction, slope.
+
+    The direction points downwards (stem to truss); the slope is its fall over its
+    horizontal run.
+    """
+    ctr = q.mean(0)
+    _, sv, vt = np.linalg.svd(q - ctr, full_matrices=False)
+    d = vt[0] if vt[0][2] <= 0 else -vt[0]
+    n2 = float(d[:2] @ d[:2])
+    return q, ctr, sv, d, float(-d[2] / np.sqrt(max(n2, 1e-9)))
 
 
 class ColorPerceiver:
@@ -974,19 +1006,21 @@ class ColorPerceiver:
                 ev.update(info)
                 ev["stem_axis_xy"] = [float(x) for x in stem]
             elif near.sum() >= c.min_peduncle_px:
-                q = pts[near]
-                ctr = q.mean(0)
-                _, sv, vt = np.linalg.svd(q - ctr, full_matrices=False)
-                d = vt[0] if vt[0][2] <= 0 else -vt[0]  # stem to truss: downwards
-                anchor = ctr + d * (float(((q - ctr) @ d).min()) - c.peduncle_radius_m)
-                dxy = d[:2]
-                n2 = float(dxy @ dxy)
-                slope = float(-d[2] / np.sqrt(max(n2, 1e-9)))
-                source = "peduncle"
+                steep = float(np.tan(c.max_peduncle_tilt))
                 far = None
                 if stem is not None:
                     far = percentile(np.linalg.norm(pts[:, :2] - stem, axis=1), 5.0)
                     ev["strand_from_stem_m"] = far
+                q, ctr, sv, d, slope = _line_fit(pts[near])
+                if far is not None and far > c.peduncle_zone_m and slope <= steep:
+                    # Seen only far from the stem and not steep at its top: a rachis
+                    # seen whole is one line over its length (a piece of calyx or leaf
+                    # vein at its top bends a fit of the top alone).
+                    q, ctr, sv, d, slope = _line_fit(pts[:: max(1, len(pts) // 400)])
+                anchor = ctr + d * (float(((q - ctr) @ d).min()) - c.peduncle_radius_m)
+                dxy = d[:2]
+                n2 = float(dxy @ dxy)
+                source = "peduncle"
                 length = 4.0 * float(sv[0]) / np.sqrt(len(q))
                 ev["fit_length_m"] = float(length)
                 if (
@@ -1000,7 +1034,7 @@ class ColorPerceiver:
                 elif stem is not None and n2 > 1e-4:
                     t = float((stem - ctr[:2]) @ dxy) / n2
                     anchor = ctr + d * (t + c.stem_radius_m / np.sqrt(n2))
-                    if slope > np.tan(c.max_peduncle_tilt):
+                    if slope > steep:
                         # Too steep for a peduncle: the rachis is seen, the peduncle hidden.
                         # Take the rachis line back to the stem, drop to where a peduncle
                         # of nominal tilt would leave it, and use that tilt.
@@ -1027,7 +1061,8 @@ class ColorPerceiver:
                 stem_xy = stem
             if stem_xy is not None:
                 fruit = obs.pixel_to_world(g.centroid[0], g.centroid[1], g.depth + c.fruit_radius_m)
-                p, d = stem_prior(c, np.asarray(stem_xy, float), fruit)
+                z, ev["truss_top"] = self._hang_height(obs, roi, g, fruit)
+                p, d = stem_prior(c, np.asarray(stem_xy, float), fruit, z)
                 axis = tuple(float(x) for x in d)
                 source = "stem_prior"
                 ev["stem_axis_xy"] = [float(x) for x in stem_xy]
@@ -1038,8 +1073,40 @@ class ColorPerceiver:
             p = top + np.asarray(c.fallback_offset_m)
         u, v, _ = obs.world_to_pixel(p)
         ev["source"] = source
+        ev["peduncle_seen"] = source in _SEEN
+        err = _EXPECTED_ERROR_M.get(source, 0.15)
+        if ev.get("truss_top") == "seen":
+            err = c.truss_top_error_m
+        elif ev.get("truss_top") == "sliver":
+            err = 2.5 * err
+        ev["expected_error_m"] = err
         crop.cut = _Cut(np.asarray(p, float), (float(u), float(v)), axis, source, ev, strand)
         return crop.cut
+
+    def _hang_height(
+        self, obs: Observation, roi: _Roi, g: Group, fruit: NDArray[np.float64]
+    ) -> tuple[float, str]:
+        """Cut-point height guessed from the seen fruit, and whether the truss top is seen.
+
+        A leaf in front over most of the band just above the fruit box hides the
+        truss's top: ``truss_hang_m`` above the seen fruit's centroid (``hidden``;
+        ``sliver`` when the seen fruit are shorter than one fruit, a guess either way).
+        Else the box top is the truss's top: ``truss_top_hang_m`` above it (``seen``).
+        """
+        c = self.config
+        s = px_per_m(obs, g.depth)
+        t = g.box[1] - roi.box[1]
+        rows = slice(max(0, t - int(c.truss_top_band_m * s)), max(0, t))
+        cols = slice(max(0, g.box[0] - roi.box[0]), max(0, g.box[2] - roi.box[0]))
+        front = roi.leaf[rows, cols] & roi.valid[rows, cols]
+        front &= roi.depth[rows, cols] < g.depth - c.front_margin_m
+        if front.size and float(front.mean()) < c.truss_top_leaf_share:
+            top = obs.pixel_to_world(
+                0.5 * (g.box[0] + g.box[2]), g.box[1], g.depth + c.fruit_radius_m
+            )
+            return float(top[2]) + c.truss_top_hang_m, "seen"
+        short = g.box[3] - g.box[1] < 2.0 * c.fruit_radius_m * s
+        return float(fruit[2]) + c.truss_hang_m, "sliver" if short else "hidden"
 
     def cut_point(self, obs: Observation, truss: TrussRef) -> CutPointAnswer:
         """Q3: the peduncle's cut point from a 3D fit of its pixels, anchored at the stem.

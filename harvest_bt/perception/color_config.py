@@ -115,6 +115,13 @@ class ColorConfig:
         truss_hang_m: Cut point height above the seen fruit's centroid assumed when no
             peduncle or rachis line is seen (scenes: 0.09-0.18 m, the higher when a
             leaf hides the truss's top) [m].
+        truss_top_hang_m: ... above the seen top of the fruit box instead, when that
+            top is the truss's own (scenes: 0.03-0.09 m) [m].
+        truss_top_band_m: The band this high above the fruit box is checked for a
+            leaf in front, which hides the truss's top [m].
+        truss_top_leaf_share: The truss's top counts as hidden when at least this
+            share of that band is leaf in front [-].
+        truss_top_error_m: Expected cut-point error reported with a seen truss top [m].
         depth_window_px: Half size of the depth median window in [px].
         grasp: Weights of the Eq. 4 stand-in.
         grasp_midrib_px: The leaf grasp point is taken among leaf pixels this close to
@@ -183,6 +190,10 @@ class ColorConfig:
     rachis_piece_m: float = 0.03
     rachis_min_slope: float = 0.3
     truss_hang_m: float = 0.14
+    truss_top_hang_m: float = 0.06
+    truss_top_band_m: float = 0.02
+    truss_top_leaf_share: float = 0.5
+    truss_top_error_m: float = 0.02
     depth_window_px: int = 2
     grasp: GraspScoreWeights = field(default_factory=GraspScoreWeights)
     grasp_midrib_px: float = 2.0

@@ -165,27 +165,27 @@ def strand_extension(
 
 
 def stem_prior(
-    cfg: ColorConfig, stem: NDArray[np.float64], fruit: NDArray[np.float64]
+    cfg: ColorConfig, stem: NDArray[np.float64], toward: NDArray[np.float64], z: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Cut point and peduncle direction from the stem's axis and the seen fruit alone.
+    """Cut point and peduncle direction from the stem's axis alone, at a given height.
 
     For when neither the peduncle nor a rachis line is seen (a leaf hides them): the
-    peduncle leaves the stem towards the fruit at the nominal tilt, and the cut point
-    lies ``cut_fraction`` of a nominal peduncle from the stem's surface, at
-    ``truss_hang_m`` above the fruit's centroid (a guess good to a few centimetres).
+    peduncle leaves the stem towards the truss at the nominal tilt, and the cut point
+    lies ``cut_fraction`` of a nominal peduncle from the stem's surface, at height
+    ``z`` (the caller's guess from the seen fruit, good to a few centimetres).
 
     Args:
         cfg: Colour perceiver configuration.
         stem: World (x, y) of the stem's axis in [m].
-        fruit: World point of the seen fruit's centroid in [m].
+        toward: World point of the seen fruit in [m] (only its x, y are used).
+        z: World height of the cut point in [m].
     """
     c = cfg
-    rel = np.asarray(fruit[:2], float) - stem
+    rel = np.asarray(toward[:2], float) - stem
     n = float(np.linalg.norm(rel))
     horiz = rel / n if n > 1e-6 else np.array([1.0, 0.0])
     tilt = c.nominal_peduncle_tilt
     h_cut = c.stem_radius_m + c.cut_fraction * c.peduncle_length_m * np.cos(tilt)
-    p = np.array([stem[0] + horiz[0] * h_cut, stem[1] + horiz[1] * h_cut, 0.0])
-    p[2] = float(fruit[2]) + c.truss_hang_m
+    p = np.array([stem[0] + horiz[0] * h_cut, stem[1] + horiz[1] * h_cut, float(z)])
     d = np.array([horiz[0] * np.cos(tilt), horiz[1] * np.cos(tilt), -np.sin(tilt)])
     return p, d
