@@ -275,6 +275,8 @@ def measure(
 def _seeds(text: str) -> list[int]:
     out: list[int] = []
     for part in text.split(","):
+        if not part.strip():
+            continue
         lo, _, hi = part.partition("-")
         out.extend(range(int(lo), int(hi or lo) + 1))
     return out
