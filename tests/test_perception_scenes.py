@@ -279,3 +279,40 @@ def test_color_demo_moderate_truss_cut_point_after_leaf_lift():
             f"post-lift cut point {max(errs):.1f} mm off (limit 15): the lifted leaf's "
             f"petiole joins the strand near the stem ({mine[-1][2].source})"
         )
+
+
+@pytest.mark.parametrize(
+    ("seed", "limit_mm"),
+    [
+        # A leaf still hides the peduncle and the truss's top after the lift; the
+        # strand near the fruit is a calyx (it put the cut point 154 mm off).
+        (5, 25.0),
+        # The peduncle is hidden behind the fingers; the rachis is seen whole, far
+        # from the stem, with a calyx at its top (a fit of its top put it 105 mm off).
+        (15, 12.0),
+    ],
+)
+def test_color_hard_copick_cut_point_after_leaf_lift(seed, limit_mm):
+    # Q3 asked by CutAndGrip with the right hand holding the leaf up, on the real
+    # episode's frame, against the manifest's cut point.
+    from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode
+
+    asked = []
+
+    class RecordingColorPerceiver(ColorPerceiver):
+        def cut_point(self, obs, truss):
+            a = super().cut_point(obs, truss)
+            asked.append(a)
+            return a
+
+    world = MujocoWorld(seed, "hard")
+    world.make_perceiver = lambda name: RecordingColorPerceiver()
+    run_episode(world, EpisodeConfig(seed=seed, difficulty="hard", tree="copick"))
+    truth = np.asarray(world.manifest.trusses[0].cut_point)
+    assert len(asked) >= 2, "expected Q3 before and after the leaf lift"
+    a = asked[-1]
+    err = np.linalg.norm(np.asarray(a.point) - truth)
+    assert 1e3 * err < limit_mm, (1e3 * err, a.evidence)
+    # The answer says how far off it may be, and that is not less than it is.
+    assert a.evidence["expected_error_m"] >= err, (err, a.evidence)
+    assert a.evidence["peduncle_seen"] == (a.source != "stem_prior")

@@ -24,7 +24,7 @@ from harvest_bt.perception import (
     window_depth,
 )
 from harvest_bt.perception.geometry import median
-from harvest_bt.perception.peduncle import kink_fit, near_stem_fit
+from harvest_bt.perception.peduncle import kink_fit, near_stem_fit, stem_prior
 from harvest_bt.perception.segmentation import LEAF_BAND, RED_BAND, HueBand, components, refine
 from harvest_bt.perception.truss_groups import split_by_lines
 from harvest_bt.scene.plant import sample_truss
@@ -256,6 +256,22 @@ def test_kink_fit_finds_peduncle_end():
     # A straight strand (no bend) gives no answer.
     straight = a + np.concatenate([s1, s2 + length])[:, None] * ped
     assert kink_fit(ColorConfig(), straight, stem) is None
+
+
+def test_stem_prior_cut_point_beside_the_stem_towards_the_fruit():
+    # The peduncle is hidden: the cut point lies on the nominal peduncle leaving the
+    # stem towards the seen fruit, at the height asked for.
+    c = ColorConfig()
+    stem = np.array([0.55, 0.0])
+    fruit = np.array([0.40, -0.08, 1.10])
+    p, d = stem_prior(c, stem, fruit, 1.25)
+    h = c.stem_radius_m + c.cut_fraction * c.peduncle_length_m * np.cos(c.nominal_peduncle_tilt)
+    assert np.hypot(*(p[:2] - stem)) == pytest.approx(h, abs=1e-9)
+    toward = (fruit[:2] - stem) / np.linalg.norm(fruit[:2] - stem)
+    assert float((p[:2] - stem) @ toward) == pytest.approx(h, abs=1e-9)
+    assert p[2] == 1.25
+    assert np.linalg.norm(d) == pytest.approx(1.0) and d[2] < 0
+    assert float(d[:2] @ toward) > 0.9
 
 
 def test_near_stem_fit_from_the_peduncle_start_only():
