@@ -132,7 +132,8 @@ def peduncle_prior(
     horiz = np.array([dxy[0], dxy[1], 0.0]) / np.linalg.norm(dxy)
     tilt = c.nominal_peduncle_tilt
     run = c.peduncle_length_m * np.cos(tilt)
-    z = on_stem[2] - run * (slope - np.tan(tilt))
+    # The line meets the peduncle's end one stem radius plus its run from the axis.
+    z = on_stem[2] - (c.stem_radius_m + run) * slope + run * np.tan(tilt)
     anchor = np.array([stem[0], stem[1], z]) + horiz * c.stem_radius_m
     d = horiz * np.cos(tilt) - np.array([0.0, 0.0, np.sin(tilt)])
     return d, anchor
