@@ -987,6 +987,12 @@ class ColorPerceiver:
             top = pts[order[: max(3, len(pts) // 20)]].mean(0)
             near = np.linalg.norm(pts - top, axis=1) < c.peduncle_fit_m
             stem, ev["stem_from"] = self._stem_axis(obs, roi, g, pts)
+            if ev["stem_from"] == "image":
+                # A stem seen in depth behind the fruit beats a brown image column (a
+                # lifted leaf's petiole, or a stem's edge beside a leaf, looks alike).
+                alt = self._stem_near_fruit(obs, g)
+                if alt is not None:
+                    stem, ev["stem_from"] = alt, "depth_near_fruit"
             if stem is None:
                 stem = self._stem_near_fruit(obs, g)
                 if stem is not None:
