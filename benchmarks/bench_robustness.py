@@ -145,7 +145,7 @@ def _leaf_slip() -> tuple[bool, str]:
 
 
 def bench_signals() -> dict[str, int]:
-    """SIGINT/SIGTERM to demo and execute subprocesses."""
+    """SIGINT/SIGTERM to demo, execute and eval subprocesses (an eval then resumed)."""
     from harvest_bt.recording.readback import read_recording
 
     example = ROOT / "examples" / "commands" / "lift_leaf_and_cut.json"
@@ -183,7 +183,47 @@ def bench_signals() -> dict[str, int]:
                     counts["report_ok"] += json.loads(rep.read_text())["interrupted"] is True
                 except (OSError, ValueError, KeyError):
                     pass
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        ok = _interrupt_eval(sig, env)
+        counts["interruptions"] += 1
+        counts["eval_interruptions"] = counts.get("eval_interruptions", 0) + 1
+        counts["exit_ok"] += ok["exit"]
+        counts["report_ok"] += ok["summary"]
+        counts["eval_resumed"] = counts.get("eval_resumed", 0) + ok["resumed"]
     return counts
+
+
+def _interrupt_eval(sig: signal.Signals, env: dict[str, str]) -> dict[str, bool]:
+    """Interrupt a 2-episode ``eval`` once it has started, then run it again to the end.
+
+    ``exit``: it stopped with 130; ``summary``: ``summary.json`` is valid JSON;
+    ``resumed``: the second run ended 0 with every episode in ``results.jsonl`` once.
+    """
+    argv = [sys.executable, "-m", "harvest_bt", "eval", "--episodes", "2"]
+    argv += ["--difficulty", "easy", "--perceiver", "oracle", "--no-noise", "--workers", "2"]
+    argv += ["--no-progress", "--max-sim-time", "30"]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "run"
+        cmd = [*argv, "--out", str(out)]
+        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        proc = subprocess.Popen(cmd, env=env, cwd=tmp, **quiet)
+        while not (out / "run.json").exists() and proc.poll() is None:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        proc.send_signal(sig)
+        rc = proc.wait(timeout=60)
+        try:
+            summary = isinstance(json.loads((out / "summary.json").read_text()), dict)
+        except (OSError, ValueError):
+            summary = False
+        again = subprocess.run(cmd, env=env, cwd=tmp, timeout=300, check=False, **quiet)
+        try:
+            lines = (out / "results.jsonl").read_text().splitlines()
+            keys = [json.loads(ln)["key"] for ln in lines if ln.strip()]
+        except (OSError, ValueError, KeyError):
+            keys = []
+        resumed = again.returncode == 0 and len(keys) == 2 and len(set(keys)) == 2
+    return {"exit": rc == 130, "summary": summary, "resumed": resumed}
 
 
 def main() -> None:
@@ -210,9 +250,11 @@ def main() -> None:
     if args.signals:
         s = bench_signals()
         print(
-            f"| SIGINT/SIGTERM to demo and execute | interruptions {s['interruptions']}, "
-            f"exit 130/143 {s['exit_ok']}, recordings intact {s['rrd_ok']}, reports intact "
-            f"{s['report_ok']} | all intact |"
+            f"| SIGINT/SIGTERM to demo, execute and eval | interruptions {s['interruptions']}, "
+            f"right exit code {s['exit_ok']}, recordings intact {s['rrd_ok']} (of "
+            f"{s['interruptions'] - s['eval_interruptions']} with one), reports/summaries intact "
+            f"{s['report_ok']}, eval resumed with every episode once "
+            f"{s['eval_resumed']} / {s['eval_interruptions']} | all intact |"
         )
     print()
     print("| fault | injected | recovered | what became of the truss |")
