@@ -86,16 +86,18 @@ Box = tuple[int, int, int, int]
 
 # Sources that saw the peduncle or the rachis line leading to it.
 _SEEN = ("peduncle_kink", "peduncle_near_stem", "peduncle", "peduncle_prior", "rachis_prior")
-# Typical 3D error of each source's cut point [m] (p90 over the copick hard and moderate
-# seeds 0-15, every Q3 asked: kink 6 mm, priors 17 mm, stem_prior with the truss top
-# hidden 40 mm, near-stem fits 4 answers of which 2 > 100 mm, straight fits 3 > 290 mm).
+# Typical 3D error of each source's cut point [m], measured over the copick hard and
+# moderate seeds 0-15 (every Q3 asked): p90 kink 6 mm, priors 16 mm; stem_prior with the
+# truss top hidden at most 41 mm, seen 11 mm (and one 159 mm before a lift, not yet
+# explained), a sliver of fruit 82 mm; near-stem fits 2 answers (30, 44 mm), straight
+# fits 3 > 290 mm.
 _EXPECTED_ERROR_M = {
     "peduncle_kink": 0.007,
     "peduncle_near_stem": 0.05,
     "peduncle_prior": 0.02,
     "rachis_prior": 0.02,
     "peduncle": 0.1,
-    "stem_prior": 0.04,
+    "stem_prior": 0.05,
     "fallback_offset": 0.15,
 }
 

@@ -189,7 +189,7 @@ class ColorConfig:
     stem_fruit_reach_m: float = 0.25
     rachis_piece_m: float = 0.03
     rachis_min_slope: float = 0.3
-    truss_hang_m: float = 0.14
+    truss_hang_m: float = 0.15
     truss_top_hang_m: float = 0.06
     truss_top_band_m: float = 0.02
     truss_top_leaf_share: float = 0.5
