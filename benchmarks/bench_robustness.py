@@ -150,7 +150,7 @@ def bench_signals() -> dict[str, int]:
 
     example = ROOT / "examples" / "commands" / "lift_leaf_and_cut.json"
     runs = {
-        "demo": ["demo", "--difficulty", "easy", "--perceiver", "oracle", "--no-noise"],
+        "demo": ["demo", "--perceiver", "oracle", "--no-noise"],
         "execute": ["execute", str(example)],
     }
     counts = {"interruptions": 0, "exit_ok": 0, "rrd_ok": 0, "report_ok": 0}
@@ -168,8 +168,8 @@ def bench_signals() -> dict[str, int]:
                     stderr=subprocess.DEVNULL,
                 )
                 while not rrd.exists() and proc.poll() is None:
-                    time.sleep(0.1)
-                time.sleep(1.5)
+                    time.sleep(0.05)
+                time.sleep(0.3)  # running, not finished: these runs take a few seconds
                 proc.send_signal(sig)
                 rc = proc.wait(timeout=60)
                 counts["interruptions"] += 1
