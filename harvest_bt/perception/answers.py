@@ -129,8 +129,13 @@ class CutPointAnswer(Answer):
         pixel: (u, v) in [px] of the cut point.
         point: World point in [m].
         axis: Unit direction of the peduncle at the cut point (world), None if unknown.
-        source: How it was found (``peduncle``, ``fallback_offset``, ``ground_truth``,
-            ``vlm``).
+        source: How it was found (``peduncle_kink``, ``peduncle_near_stem``,
+            ``peduncle``, ``peduncle_prior``, ``rachis_prior``, ``stem_prior``,
+            ``fallback_offset``, ``ground_truth``, ``vlm``). The colour perceiver's
+            evidence also says ``peduncle_seen`` (False for ``stem_prior`` and
+            ``fallback_offset``: the peduncle is hidden and the point a guess from the
+            stem and the seen fruit) and ``expected_error_m``, the typical 3D error
+            of that kind of answer in [m].
     """
 
     pixel: Pixel
