@@ -16,8 +16,11 @@ It sees the images and the calibration, never simulator state:
   fruit themselves also means occluded;
 - Q2: argmax of the Eq. 4 stand-in over the dominant occluding leaf;
 - Q3: the peduncle from a hinge fit of its back-projected pixels against distance from
-  the stem's axis (:mod:`harvest_bt.perception.peduncle`); else the truss top plus an
-  offset;
+  the stem's axis (:mod:`harvest_bt.perception.peduncle`); a rachis seen only far from
+  the stem leads back to it along its line; with the peduncle hidden (a leaf still in
+  front, only a calyx seen) a guess from the stem seen in depth and the seen fruit,
+  said in the evidence (``peduncle_seen``, ``expected_error_m``); with no stem either,
+  the truss top plus an offset;
 - pixels to world by Eq. 6 (median depth window, invalid zeros ignored).
 
 Detection runs on the frame subsampled by two (the stems in depth too, once per frame,
@@ -1124,8 +1127,13 @@ class ColorPerceiver:
         peduncle's bend into the rachis), and the cut point lies ``cut_fraction`` of
         the peduncle from the stem's surface. Without a bend: a straight fit of the
         strand's top anchored at the stem (with a nominal peduncle when the strand is
-        too steep to be one); without a strand: the truss top plus
-        ``fallback_offset_m``.
+        too steep to be one, or seen only far from the stem: ``peduncle_prior``,
+        ``rachis_prior``). When the strand is only a calyx or a flat fragment far from
+        the stem, or there is none, but a stem is seen in depth behind the fruit:
+        ``stem_prior``, a nominal peduncle leaving that stem towards the fruit at a
+        height guessed from the seen fruit (``truss_top`` in the evidence says how).
+        With no stem either: the truss top plus ``fallback_offset_m``. The evidence's
+        ``expected_error_m`` is the typical error of the answer's kind [m].
         """
         t0 = time.perf_counter()
         f = self._frame(obs)
