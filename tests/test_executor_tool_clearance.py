@@ -47,7 +47,7 @@ def _cutter_beside_the_closed_hand():
     _settle_tool(ex, "right/grip", 0.0)
     closed = data.geom_xpos[g].copy()
     way = (opened - closed) / np.linalg.norm(opened - closed)  # where finger_b opens to
-    target = closed + 0.06 * way
+    target = closed + 0.045 * way
     h = ex.submit({"arm": "left", "action": "move", "target": target.tolist(), "approach": front})
     _run(ex, h)  # stops at the collision limit
     return model, data, ex

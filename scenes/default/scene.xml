@@ -176,8 +176,8 @@
                           <body name="left/cutter" childclass="left/cutter" gravcomp="1">
                             <inertial pos="0 0 0.03" mass="0.5" diaginertia="0.0006 0.0006 0.0004"/>
                             <geom class="left/cutter_visual" size="0.035 0.01" pos="0 0 0.01" type="cylinder"/>
-                            <geom class="left/cutter_visual" size="0.035 0.03 0.02" pos="0 -0.005 0.04" type="box"/>
-                            <geom class="left/cutter_collision" size="0.035 0.03 0.02" pos="0 -0.005 0.04" type="box"/>
+                            <geom class="left/cutter_visual" size="0.035 0.0255 0.02" pos="0 -0.0095 0.04" type="box"/>
+                            <geom class="left/cutter_collision" size="0.035 0.0255 0.02" pos="0 -0.0095 0.04" type="box"/>
                             <site name="left/tcp" size="0.004" pos="0 0.01 0.087" group="4" rgba="1 0 0 1"/>
                             <site name="left/claw_center" size="0.004" pos="0 -0.02 0.087" group="4" rgba="0 0 1 1"/>
                             <body name="left/blade_a_link" pos="0 0.012 0.06" gravcomp="1">

@@ -14,7 +14,9 @@
   Site "tcp": the blade crossing point, 8 mm in from the blade tips (blades and claws
   35 mm long, ending at z = 0.095). Site "claw_center": between the claw pads, 20 mm
   behind the blades along -y, level with the tcp. The body is kept small so that the
-  blades can get around a peduncle a few cm from the stem.
+  blades can get around a peduncle a few cm from the stem: its box ends 4 mm past the
+  blades on the stem side (+y; it used to reach 15 mm past them, and the cutter met the
+  stem before its blades reached cut points 3-4 cm from it).
 -->
 <mujoco model="cutter_gripper">
   <compiler angle="radian" autolimits="true"/>
@@ -36,8 +38,8 @@
     <body name="cutter" childclass="cutter" gravcomp="1">
       <inertial mass="0.5" pos="0 0 0.03" diaginertia="0.0006 0.0006 0.0004"/>
       <geom class="cutter_visual" type="cylinder" size="0.035 0.01" pos="0 0 0.01"/>
-      <geom class="cutter_visual" type="box" size="0.035 0.03 0.02" pos="0 -0.005 0.04"/>
-      <geom class="cutter_collision" type="box" size="0.035 0.03 0.02" pos="0 -0.005 0.04"/>
+      <geom class="cutter_visual" type="box" size="0.035 0.0255 0.02" pos="0 -0.0095 0.04"/>
+      <geom class="cutter_collision" type="box" size="0.035 0.0255 0.02" pos="0 -0.0095 0.04"/>
       <!-- blades at the tip (y in [-0.01, 0.01]) -->
       <body name="blade_a_link" pos="0 0.012 0.06" gravcomp="1">
         <inertial mass="0.03" pos="0.02 0 0.03" diaginertia="1e-5 1e-5 1e-5"/>
