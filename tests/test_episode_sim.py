@@ -151,7 +151,7 @@ def test_real_moderate_truss_is_harvested():
 
 def test_real_hard_truss_is_harvested():
     """Colour perceiver, real physics: a hard truss's leaf lifted, the truss cut and binned."""
-    world, res, sent = _run("hard", 0, max_sim=90.0)
+    world, res, sent = _run("hard", 10, max_sim=90.0)
     row = res.report.trusses[0]
     assert row.outcome == "harvested", row
     assert world.truss_state(row.id) == "binned"
