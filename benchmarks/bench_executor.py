@@ -56,6 +56,16 @@ def _run(ex: Executor, handles: list, max_steps: int = 4000) -> None:  # noqa: A
         ex.step()
 
 
+def _scene_executor(scene: str) -> tuple[mujoco.MjModel, mujoco.MjData, Executor]:
+    """Model, data and an executor on ``robot`` (the robot alone) or the default scene."""
+    if scene == "robot":
+        model, data = robot_only()
+    else:
+        sc = default_scene(0)
+        model, data = sc.model, sc.make_data()
+    return model, data, Executor(model, data)
+
+
 def reach_accuracy(arm: str, n: int, seed: int) -> dict[str, float]:
     """Errors [mm] of ``n`` successful reaches to random reachable poses of ``arm``."""
     model, data = robot_only()
@@ -113,12 +123,7 @@ def dual_arm_speed(scene: str, repeats: int) -> dict[str, float]:
     """
     import primitives.executor.executor as executor_module
 
-    if scene == "robot":
-        model, data = robot_only()
-    else:
-        sc = default_scene(0)
-        model, data = sc.model, sc.make_data()
-    ex = Executor(model, data)
+    model, data, ex = _scene_executor(scene)
     targets = DUAL_TARGETS
 
     failed: list[str] = []
@@ -352,12 +357,7 @@ def physics_stages(scene: str, repeats: int) -> tuple[dict[str, float], list[tup
     solver iterations per step) and (stage, share of ``mjTIMER_STEP``) rows. The timers
     measure wall time: shares, not absolute figures, carry over between loads.
     """
-    if scene == "robot":
-        model, data = robot_only()
-    else:
-        sc = default_scene(0)
-        model, data = sc.model, sc.make_data()
-    ex = Executor(model, data)
+    model, data, ex = _scene_executor(scene)
     targets = DUAL_TARGETS
     for t in data.timer:
         t.duration, t.number = 0.0, 0

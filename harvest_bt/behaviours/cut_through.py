@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from py_trees import common
 
+from harvest_bt.behaviours.cut_and_grip import CutAndGrip
 from harvest_bt.behaviours.node import HarvestNode
 
 
@@ -47,13 +48,14 @@ class LetGoIfBlocked(HarvestNode):
 
     Args:
         name: Node name.
-        reasons: Cut failures after which the hand lets go.
+        reasons: Cut failures after which the hand lets go (default: the ones
+            :class:`CutAndGrip` retries with another approach).
     """
 
     def __init__(
         self,
         name: str | None = None,
-        reasons: tuple[str, ...] = ("collision", "ik_stalled", "unreachable"),
+        reasons: tuple[str, ...] = CutAndGrip.RETRY_REASONS,
     ) -> None:
         super().__init__(name)
         self.reasons = tuple(reasons)
@@ -63,11 +65,8 @@ class LetGoIfBlocked(HarvestNode):
         failure = self.bb.failure or {}
         reason = str(failure.get("reason") or "")
         if not self.bb.holding_leaf or reason not in self.reasons:
-            self.feedback_message = (
-                "no retry: "
-                + (reason or "no failure")
-                + ("" if self.bb.holding_leaf else ", no leaf held")
-            )
+            held = "leaf held" if self.bb.holding_leaf else "no leaf held"
+            self.feedback_message = f"no retry: {reason or 'no failure'}, {held}"
             return common.Status.FAILURE
         self.feedback_message = f"cut ended {reason} with the leaf held: letting go"
         return common.Status.SUCCESS
