@@ -12,6 +12,14 @@ the camera's way (:data:`~harvest_bt.behaviours.clear_view.HAND_IN_VIEW`), the n
 does not ask Q2 through the hand: it turns the held leaf further about its hinge
 (hand up and out of the line of sight) while there is room, else it lets go, sends the
 hand home and asks Q2 on the frame it then sees.
+
+Shortcuts measured on colour hard seeds (``docs/integration_notes.md`` section 13): a
+lift that stops within :data:`LIFT_SHORT_OK_M` of its target with the leaf held is taken
+as done (the attempt looks again); Q2 on the held leaf after such a lift, or after the
+full :data:`MAX_LIFT_RAD`, ends the leaf loop with the leaf held up
+(:data:`LEAF_AT_LIMIT`); a grasp that stops on its way in (:data:`RETREAT_REASONS`)
+backs off along its approach and the next attempt comes in another way from there, on
+the same Q2 answer, instead of a retraction home and a new look.
 """
 
 from __future__ import annotations
@@ -51,10 +59,57 @@ STEM_ROWS_PX = 15
 #: [rad], up to MAX_LIFT_RAD about its hinge in all (the hinge's range ends at 1.6).
 LIFT_STEP_RAD = 0.35
 MAX_LIFT_RAD = 1.2
-#: A leaf point this close to the held leaf's lifted grasp point is that leaf [m].
-SAME_LEAF_M = 0.06
-#: Turn of the approach within the leaf's plane per consecutive failed attempt [rad].
-RETRY_TURNS_RAD = (0.0, 0.5, -0.5, 1.0)
+#: A leaf point this close to the held leaf's lifted grasp point is that leaf [m]. At
+#: 0.06 m, colour hard seeds 2, 7 and 10 (of 0-31) took Q2's point 6.5-11 cm from the
+#: hand (on the held, lifted leaf) for another leaf: the hand let go, the leaf fell back
+#: and the grasp at that point ended ``missed``.
+SAME_LEAF_M = 0.12
+#: A ``lift`` that stopped (``ik_stalled``, ``collision``) this close to its target with
+#: the leaf still in the hand did its work: the attempt goes on to look again instead of
+#: letting go [m]. Measured on colour hard seeds 0-31: 11 of 54 lifts ended
+#: ``ik_stalled`` 1.7-8.3 mm short (the leaf's hinge pulls the hand back), and each
+#: cost a release, a retraction home and a new grasp.
+LIFT_SHORT_OK_M = 0.012
+#: Reasons of a stopped lift that :data:`LIFT_SHORT_OK_M` covers.
+LIFT_SHORT_REASONS = ("ik_stalled", "collision")
+#: Failure reason of an attempt whose Q2 points at the leaf the hand holds after a lift
+#: that stopped short, or lifted to :data:`MAX_LIFT_RAD`: it turns no further, so the
+#: leaf loop ends and the cutter goes in with the leaf held as it is (a further lift of
+#: such a leaf stopped 12.5-13 mm short in 5 of 5 tries, hard seeds 0-31; letting a fully
+#: lifted leaf go and grasping again ended ``missed`` in 3 of 3 hard seeds of 32, the
+#: leaf falling back over the truss).
+LEAF_AT_LIMIT = "leaf at its limit"
+#: Grasp failures after which the hand backs off along its approach to the pre-grasp
+#: pose and keeps the arm there (the next attempt comes in another way from there)
+#: instead of retracting home: a reach that stopped on its way in.
+RETREAT_REASONS = ("ik_stalled", "collision")
+#: The back-off: this far from the grasp point against the approach [m] (the hand's
+#: pre-grasp distance in the executor).
+RETREAT_M = 0.14
+#: Turn of the approach within the leaf's plane per consecutive failed attempt [rad],
+#: from "along the midrib towards the hinge and inwards" (about 45 deg from +x towards
+#: +y): the first grasp comes in turned by 1 rad, mostly along +y, from the right hand's
+#: own side. Measured, colour hard seeds 0-31 (world yaw of the approach): 90-120 deg
+#: held 33 of 47 grasps, 60-90 deg 45 of 96, 30-60 deg 32 of 80; the first grasp held
+#: 27 / 32 with this order, 15 / 32 with (0, 0.5, -0.5, 1), 17 / 32 with (0.5, 0, 1, -0.5).
+RETRY_TURNS_RAD = (1.0, 0.5, 0.0, -0.5)
+
+
+@dataclass(frozen=True)
+class GraspBasis:
+    """What a grasp was planned on: a retry after a back-off plans on it again.
+
+    Attributes:
+        target: Key of the truss (id, rounded position).
+        answer: Q2's answer (grasp point, pixel, leaf id).
+        hinge: Estimated hinge [m].
+        normal: Leaf normal from depth, or None.
+    """
+
+    target: tuple[Any, ...]
+    answer: Any
+    hinge: tuple[float, ...]
+    normal: np.ndarray | None
 
 
 @dataclass(frozen=True)
@@ -68,6 +123,8 @@ class HeldLeaf:
         angle: Lift about the hinge so far [rad].
         leaf_id: The perceiver's id of the leaf, or None.
         lifted_to: Where the last lift took the grasp point [m].
+        at_limit: The last lift stopped short (:data:`LIFT_SHORT_OK_M`): the leaf turns
+            no further (its hinge's range, or the hand's reach).
     """
 
     target: tuple[Any, ...]
@@ -76,6 +133,7 @@ class HeldLeaf:
     angle: float
     leaf_id: str | None
     lifted_to: tuple[float, ...]
+    at_limit: bool = False
 
 
 def _turn_about(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
@@ -174,15 +232,35 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         self._held: HeldLeaf | None = None
         #: The hand let go and goes home to clear the view: plan (ask Q2) again after.
         self._look_again = False
+        #: What the current grasp was planned on.
+        self._basis: GraspBasis | None = None
+        #: The grasp that failed and the failure, while the hand backs off.
+        self._retreat: tuple[str, str] | None = None
+        #: After a back-off: the basis the next attempt grasps on again, else None.
+        self._retreated: GraspBasis | None = None
+        #: The node fails with the hand holding the leaf up: the arm stays this branch's.
+        self._keep_arm_on_failure = False
 
     def initialise(self) -> None:
-        """Start afresh: no second look under way."""
+        """Start afresh: no second look or back-off under way."""
         self._look_again = False
+        self._retreat = None
+        self._keep_arm_on_failure = False
         super().initialise()
 
     def update(self) -> common.Status:
-        """Poll; once the hand is out of the camera's way, plan again (Q2 on a new frame)."""
+        """Poll; once the hand is out of the camera's way, plan again (Q2 on a new frame).
+
+        After a back-off (:meth:`retry`) the node fails with the grasp's reason, the
+        hand at its pre-grasp pose and the arm still this branch's.
+        """
         status = super().update()
+        if status == common.Status.FAILURE:
+            self._retreat = None  # the back-off itself failed: retract as after any failure
+        if status == common.Status.SUCCESS and self._retreat is not None:
+            reason, message = self._retreat
+            self._retreated = self._basis
+            return self.fail(self.outcome_for(reason), reason, message + "; backed off")
         if status == common.Status.SUCCESS and self._look_again:
             self._look_again = False
             self._planned = False  # the arm stays ours (keep_arm): the next tick asks Q2
@@ -195,6 +273,7 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         return (
             held is not None
             and held.target == key
+            and not held.at_limit
             and held.angle + LIFT_STEP_RAD <= MAX_LIFT_RAD + 1e-9
         )
 
@@ -234,21 +313,49 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         aside = self._clear_the_view(key)
         if aside is not None:
             return aside
-        obs = self.observe()
-        try:
-            answer = self.ask("leaf_grasp_point", obs, target)
-        except HarvestBTError as exc:
-            raise NodeFailure("failed", "perception", f"{self.name}: {exc}") from exc
-        held = self._held
-        if self.bb.holding_leaf and self._can_lift_on(key) and self._same_leaf(answer, held):
-            # Q2 points at the leaf the hand still holds from the last attempt: it
-            # uncovered some of the cut region but not enough, so turn it further about
-            # its hinge instead of letting go and grasping it again (a cut point next to
-            # the stem, where the leaf moves least, needs more).
-            return self._lift_on("holding the leaf")
+        basis, self._retreated = self._retreated, None
+        if basis is not None and basis.target == key and not self.bb.holding_leaf:
+            # The last grasp stopped short and the hand backed off to its pre-grasp pose,
+            # in front of the leaf: the camera would see the hand, so grasp the leaf Q2
+            # found then, coming in another way (the turn follows the failed attempts).
+            obs, answer = None, basis.answer
+            hinge, hinge_source, normal = basis.hinge, "kept", basis.normal
+            point = [round(float(c), 5) for c in answer.point]
+        else:
+            obs = self.observe()
+            try:
+                answer = self.ask("leaf_grasp_point", obs, target)
+            except HarvestBTError as exc:
+                raise NodeFailure("failed", "perception", f"{self.name}: {exc}") from exc
+            held = self._held
+            if (
+                self.bb.holding_leaf
+                and held is not None
+                and held.target == key
+                and (held.at_limit or held.angle + LIFT_STEP_RAD > MAX_LIFT_RAD + 1e-9)
+                and self._same_leaf(answer, held)
+            ):
+                self._keep_arm_on_failure = True
+                raise NodeFailure(
+                    "skipped", LEAF_AT_LIMIT, f"{self.name}: the held leaf turns no further"
+                )
+            if self.bb.holding_leaf and self._can_lift_on(key) and self._same_leaf(answer, held):
+                # Q2 points at the leaf the hand still holds from the last attempt: it
+                # uncovered some of the cut region but not enough, so turn it further
+                # about its hinge instead of letting go and grasping it again (a cut
+                # point next to the stem, where the leaf moves least, needs more).
+                return self._lift_on("holding the leaf")
+            point = [round(float(c), 5) for c in answer.point]
+            occ = self.bb.occlusion
+            evidence = (getattr(occ, "evidence", None) or {}) if occ is not None else {}
+            hinge = hinge_estimate(obs, answer, evidence.get("stem_u"))
+            hinge_source = "attachment" if hinge is not None else "assumed"
+            if hinge is None:
+                hinge = tuple(float(c) for c in assumed_hinge(point))
+            normal = surface_normal(obs, answer.pixel)
         self._held = None
         self.bb.leaf_point = answer
-        point = [round(float(c), 5) for c in answer.point]
+        self._basis = GraspBasis(key, answer, tuple(float(c) for c in hinge), normal)
         plan: list[dict[str, Any]] = []
         if self.bb.holding_leaf:
             plan.append({"arm": self.arm, "action": "release"})
@@ -259,13 +366,6 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
             "grip_width": self.grip_width,
             "speed": self.speed,
         }
-        occ = self.bb.occlusion
-        stem_u = (getattr(occ, "evidence", None) or {}).get("stem_u") if occ is not None else None
-        hinge = hinge_estimate(obs, answer, stem_u)
-        hinge_source = "attachment" if hinge is not None else "assumed"
-        if hinge is None:
-            hinge = tuple(float(c) for c in assumed_hinge(point))
-        normal = surface_normal(obs, answer.pixel)
         if self.approach == "normal":
             approach = leaf_approach(point, hinge)
             if normal is not None:
@@ -312,11 +412,91 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
 
     @staticmethod
     def _same_leaf(answer: Any, held: HeldLeaf) -> bool:
-        """Whether Q2's answer is the leaf held up (same id, or near where the hand is)."""
+        """Whether Q2's answer is the leaf held up (same id, or near where the hand is).
+
+        Without ids: within :data:`SAME_LEAF_M` of where the last lift took the grasp
+        point, and nearer there than to where the leaf was grasped (a point where the
+        held leaf lay before it was lifted is another leaf).
+        """
         if answer.leaf_id is not None and held.leaf_id is not None:
             return bool(answer.leaf_id == held.leaf_id)
-        gap = np.asarray(answer.point) - np.asarray(held.lifted_to)
-        return float(np.linalg.norm(gap)) < SAME_LEAF_M
+        p = np.asarray(answer.point, dtype=float)
+        gap = float(np.linalg.norm(p - np.asarray(held.lifted_to)))
+        return gap < SAME_LEAF_M and gap < float(np.linalg.norm(p - np.asarray(held.point)))
+
+    def retry(self, primitive: dict[str, Any], result: Any) -> list[dict[str, Any]]:
+        """A grasp that stopped on its way in: back off along the approach (a ``move``).
+
+        Only for :data:`RETREAT_REASONS` and a grasp with an ``approach`` in the world
+        frame; the rest of the plan (the lift) is dropped and the node then fails
+        (:meth:`update`) without retracting the arm.
+        """
+        approach = primitive.get("approach")
+        target = primitive.get("target")
+        if (
+            self._retreat is not None
+            or self.approach != "normal"
+            or primitive.get("action") != "grasp"
+            or str(getattr(result, "reason", "")) not in RETREAT_REASONS
+            or getattr(result, "held", None) is not None
+            or not isinstance(approach, list)
+            or not isinstance(target, list)
+            or primitive.get("frame", "world") != "world"
+            or self._basis is None
+        ):
+            return []
+        a = np.asarray(approach, dtype=float)
+        back = np.asarray(target, dtype=float) - RETREAT_M * a / np.linalg.norm(a)
+        detail = getattr(result, "detail", "") or ""
+        self._retreat = (
+            str(result.reason),
+            f"{self.arm} grasp: {result.reason}" + (f" ({detail})" if detail else ""),
+        )
+        self._queue.clear()  # no lift: the hand holds nothing
+        self.feedback_message = f"grasp {result.reason}: backing off {RETREAT_M} m"
+        return [
+            {"arm": self.arm, "action": "move", "target": rounded(back, 5), "speed": self.speed}
+        ]
+
+    def terminate(self, new_status: common.Status) -> None:
+        """As :class:`PrimitiveAction`, but a failure after a back-off keeps the arm.
+
+        A retraction (the node failed or was preempted) opens the hand: the leaf it held
+        is gone, so the next attempt neither lifts on from home nor counts on it.
+        """
+        keep = new_status == common.Status.FAILURE and (
+            self._retreat is not None or self._keep_arm_on_failure
+        )
+        self._retreat = None
+        self._keep_arm_on_failure = False
+        if keep:
+            return  # the hand waits at its pre-grasp pose, or holds the leaf up
+        if new_status == common.Status.INVALID and self.status == common.Status.RUNNING:
+            self._retreated = None  # preempted (not a composite resetting a finished node)
+        super().terminate(new_status)
+        arms = self.services.get("arms")
+        if (
+            new_status != common.Status.SUCCESS
+            and arms is not None
+            and arms.phase(self.arm) in ("stopping", "retracting")
+        ):
+            self._held = None
+            self.bb.holding_leaf = False
+
+    def accept(self, primitive: dict[str, Any], result: Any) -> bool:
+        """A lift that stopped within :data:`LIFT_SHORT_OK_M`, leaf held: go on and look."""
+        error_mm = float(getattr(result, "final_error_mm", float("nan")))
+        accepted = (
+            primitive.get("action") == "lift"
+            and str(getattr(result, "reason", "")) in LIFT_SHORT_REASONS
+            and getattr(result, "held", None) is not None
+            and error_mm <= LIFT_SHORT_OK_M * 1000.0
+        )
+        if accepted:
+            self.feedback_message = f"lift stopped {error_mm:.1f} mm short, leaf held: look again"
+            if self._held is not None:
+                self._held = replace(self._held, at_limit=True)
+        return accepted
 
     def on_result(self, primitive: dict[str, Any], result: Any) -> None:
         """Track whether the hand holds the leaf."""
@@ -332,3 +512,55 @@ class GraspLeaf(PrimitiveAction, PerceivingNode):
         self.bb.holding_leaf = False
         self._held = None
         return "skipped"
+
+
+class HomeAfterBackOff(PrimitiveAction):
+    """The empty hand that backed off a failed grasp goes home; otherwise nothing.
+
+    After :class:`GraspLeaf` backed off (the hand waits at its pre-grasp pose in front of
+    the leaf, the arm still the leaf branch's) a cut must not find it in the way. A hand
+    that holds the leaf up for the cutter, or that another branch holds or retracts,
+    is left alone at once (no waiting for the arm). After its ``home`` the empty hand's
+    arm is free again (a backhand cut's base move waits for both arms to be free).
+
+    Args:
+        name: Node name.
+        arm: The arm with the hand (``right``).
+        owner: Branch owning the arm (the same as :class:`GraspLeaf`).
+        speed: Speed of the ``home`` as a fraction of nominal.
+    """
+
+    def __init__(
+        self, name: str | None = None, arm: str = "right", owner: str = "leaf", speed: float = 1.0
+    ) -> None:
+        super().__init__(name, arm=arm, owner=owner, keep_arm=False)
+        self.speed = float(speed)
+        self._idle = False
+
+    def _backed_off(self) -> bool:
+        if self.bb.holding_leaf or self.service("arms").owner(self.arm) != self.owner:
+            return False
+        sent = [
+            r
+            for r in self.service("channel").sent
+            if r.arm == self.arm and r.json.get("action") != "move_base"
+        ]
+        return bool(sent) and sent[-1].json.get("action") == "move"
+
+    def _start(self) -> None:
+        self._idle = not self._backed_off()
+        if self._idle:
+            self._planned = True  # nothing to do: SUCCESS on this tick, the arm untouched
+            self._queue = []
+            return
+        super()._start()
+
+    def terminate(self, new_status: common.Status) -> None:
+        """Free the arm after the ``home``; leave it as it was when there was nothing to do."""
+        if self._idle:
+            return
+        super().terminate(new_status)
+
+    def plan(self) -> list[dict[str, Any]]:
+        """One ``home``."""
+        return [{"arm": self.arm, "action": "home", "speed": self.speed}]

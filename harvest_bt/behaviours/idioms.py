@@ -17,7 +17,7 @@ import py_trees
 from harvest_bt.behaviours.clock import SimTimeout
 from harvest_bt.behaviours.cut_and_grip import CutAndGrip, CutSource
 from harvest_bt.behaviours.cut_through import CutThrough, LetGoIfBlocked
-from harvest_bt.behaviours.grasp_leaf import GraspLeaf
+from harvest_bt.behaviours.grasp_leaf import GraspLeaf, HomeAfterBackOff
 from harvest_bt.behaviours.home import HomeIfAway, clear_view
 from harvest_bt.behaviours.leaf_loop import LeafLoop
 from harvest_bt.behaviours.move_base import MoveBase
@@ -38,8 +38,10 @@ DEFAULT_MAX_LEAF_ATTEMPTS = 4
 #: Consecutive failed leaf attempts that skip a truss (the VR paper's protocol).
 MAX_FAILED_ATTEMPTS = 3
 
-#: Simulated time one leaf attempt may take before it counts as failed [s].
-LEAF_ATTEMPT_TIMEOUT_S = 10.0
+#: Simulated time one leaf attempt may take before it counts as failed [s]. At 10 s, two
+#: of colour hard seeds 0-31 (2, 3) lost a grasp that held after 9.6-9.7 s: the lift
+#: (0.3 s) was cancelled and the hand let go; failed grasps end by themselves in 2-8 s.
+LEAF_ATTEMPT_TIMEOUT_S = 12.0
 
 
 def leaf_attempt(
@@ -131,8 +133,11 @@ def copick_loop(
         max_failed=max_failed,
     )
     if cut_when_stuck:
+        through = py_trees.composites.Sequence(name="Cut through", memory=True)
+        # A hand that backed off a failed grasp waits in front of the leaf: home first.
+        through.add_children([CutThrough(), HomeAfterBackOff(name="Hand home (cut through)")])
         either = py_trees.composites.Selector(name="Uncover or cut through", memory=True)
-        either.add_children([uncover, CutThrough()])
+        either.add_children([uncover, through])
         uncover = either
     cut: Behaviour = CutAndGrip(
         source=cut_source,

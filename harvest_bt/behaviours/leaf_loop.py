@@ -8,6 +8,9 @@ truss never starts an attempt:
 - ``failed_attempts`` reached ``max_failed`` (three in the VR paper's protocol):
   FAILURE, outcome ``skipped``, reason ``N failed leaf attempts``;
 - ``leaf_attempts`` reached ``max_attempts``: FAILURE, ``skipped``, ``still occluded``;
+- the last attempt found the held leaf at its limit (``leaf at its limit``, from
+  :class:`~harvest_bt.behaviours.grasp_leaf.GraspLeaf`): FAILURE with that reason, the
+  hand still holding it up (the cut goes ahead through what is left);
 - otherwise tick the attempt; when it ends, count it (a FAILURE is a failed attempt,
   unless the held-up hand hid the truss from the question, reason ``hand in view``; a
   SUCCESS resets the consecutive count) and loop on the next tick.
@@ -23,6 +26,7 @@ from py_trees import common
 from harvest_bt.behaviours import blackboard
 from harvest_bt.behaviours.clear_view import hand_blocked_view
 from harvest_bt.behaviours.errors import SetupError
+from harvest_bt.behaviours.grasp_leaf import LEAF_AT_LIMIT
 
 
 class LeafLoop(py_trees.decorators.Decorator):
@@ -54,13 +58,15 @@ class LeafLoop(py_trees.decorators.Decorator):
         if not self.bb.occluded:
             self.feedback_message = "cut point visible"
             return common.Status.SUCCESS
-        if self.bb.failed_attempts >= self.max_failed:
+        last = self.bb.failure or {}
+        if self.bb.holding_leaf and last.get("reason") == LEAF_AT_LIMIT:
+            reason = LEAF_AT_LIMIT  # the hand keeps it up for the cutter
+        elif self.bb.failed_attempts >= self.max_failed:
             reason = f"{self.bb.failed_attempts} failed leaf attempts"
         elif self.bb.leaf_attempts >= self.max_attempts:
             reason = "still occluded"
         else:
             return None
-        last = self.bb.failure or {}
         detail = f" (last: {last.get('reason')})" if last.get("reason") else ""
         self.feedback_message = reason + detail
         self.bb.failure = {"node": self.name, "outcome": "skipped", "reason": reason}

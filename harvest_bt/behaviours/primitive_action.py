@@ -83,6 +83,10 @@ class PrimitiveAction(HarvestNode):
         """Primitives to try instead after ``primitive`` failed (empty: the node fails)."""
         return []
 
+    def accept(self, primitive: dict[str, Any], result: Any) -> bool:
+        """Whether a failed ``primitive`` did enough for the plan to go on (default no)."""
+        return False
+
     # --------------------------------------------------------------- lifecycle
     def initialise(self) -> None:
         """Acquire the arm, plan and send the first primitive (or wait for the arm)."""
@@ -165,6 +169,14 @@ class PrimitiveAction(HarvestNode):
                 return self.fail(self._failure.outcome, self._failure.reason, self._failure.message)
             return common.Status.RUNNING
         reason = str(result.reason)
+        if self.accept(record.json if record else {}, result):
+            self.on_result(record.json if record else {}, result)
+            if not self._queue:
+                return common.Status.SUCCESS
+            self._send_next()
+            if self._failure is not None:
+                return self.fail(self._failure.outcome, self._failure.reason, self._failure.message)
+            return common.Status.RUNNING
         again = self.retry(record.json if record else {}, result)
         if again:
             self._queue = list(again) + self._queue
