@@ -81,7 +81,7 @@ def test_blocked_cut_on_an_unsure_answer_is_tried_again_above_and_harvests():
     assert dz > 0.9 * BLOCKED_CUT_STEP_M
     acts = left_actions(rt)
     i = acts.index("cut_and_grip")
-    assert acts[i : i + 3] == ["cut_and_grip", "home", "cut_and_grip"]  # homed between
+    assert acts[i : i + 2] == ["cut_and_grip", "cut_and_grip"]  # straight on, no home between
     # the report's estimate stays Q3's answer (the perception error), not the retry
     assert tuple(blackboard.read("cut_point_estimated")) == tuple(first["target"])
     assert world.trusses[0].state != "hanging"
@@ -90,12 +90,12 @@ def test_blocked_cut_on_an_unsure_answer_is_tried_again_above_and_harvests():
 @pytest.mark.parametrize(
     ("expected_error_m", "steps"),
     [
-        (0.02, [1, -1]),  # a rachis prior: the tries cover 20 mm
-        (0.05, [1, -1]),  # a stem prior: 32 mm wanted, blocked_retries=2 the bound
+        (0.02, [1, -1, 2, -2]),  # a rachis prior: the tries cover 20 mm and more
+        (0.05, [1, -1, 2, -2, 3, -3]),  # a stem prior: 50 mm wanted, blocked_retries=6 the bound
     ],
 )
 def test_blocked_retries_cover_the_expected_error_and_are_bounded(expected_error_m, steps):
-    rt, world = run(expected_error_m, ["cut_blocked"] * 6)
+    rt, world = run(expected_error_m, ["cut_blocked"] * 8)
     o = blackboard.read("outcomes")["truss0"]
     assert (o.outcome, o.reason) == ("failed", "cut_blocked")
     cuts = sent_cuts(rt)
@@ -154,8 +154,30 @@ def test_a_larger_budget_steps_farther_for_a_stem_prior_only():
         ]
 
     k = BLOCKED_CUT_STEP_M
-    assert [round(d, 4) for d, _, _ in tries(0.02)] == [round(k, 4)] * 2  # 20 mm covered
-    stem = tries(0.05)  # 4 steps a side would cover 56 mm: the budget of 6 stops it
+    near = tries(0.02)  # 2 steps a side cover 20 mm
+    assert [round(d, 4) for d, _, _ in near] == [round(j * k, 4) for j in (1, 1, 2, 2)]
+    stem = tries(0.05)  # 5 steps a side would cover 50 mm: the budget of 6 stops it
     assert [round(d, 4) for d, _, _ in stem] == [round(j * k, 4) for j in (1, 1, 2, 2, 3, 3)]
     assert [dz > 0 for _, _, dz in stem] == [True, False] * 3
     assert all(abs(along) < 3e-5 for _, along, _ in stem)
+
+
+def test_blocked_tries_home_between_only_when_asked():
+    """The next blocked try goes straight on (its reach backs out to the pre-cut pose);
+    with ``home_between_blocked`` the cutter homes first."""
+
+    class Result:
+        reason = "cut_blocked"
+
+    answer = CutPointAnswer(
+        latency_ms=0.1, pixel=(1.0, 1.0), point=(0.5, 0.0, 1.2), evidence={"expected_error_m": 0.05}
+    )
+    primitive = {"arm": "left", "action": "cut_and_grip", "target": [0.5, 0.0, 1.2]}
+    for home, actions in ((False, ["cut_and_grip"]), (True, ["home", "cut_and_grip"])):
+        node = CutAndGrip(home_between_blocked=home)
+        node._blocked = node._blocked_tries(primitive, answer, list(AXIS))
+        assert len(node._blocked) == 6
+        nxt = node.retry(primitive, Result())
+        assert [p["action"] for p in nxt] == actions
+        assert nxt[-1]["target"] != primitive["target"]
+        assert len(node._blocked) == 5

@@ -36,11 +36,12 @@ STEM_CLEARANCE_SHIFT_M = 0.012
 #: Base moves shorter than this are not made before a backhand cut [m].
 MIN_BASE_MOVE_M = 0.01
 #: After ``cut_blocked`` on a cut point less sure than the cut gate's tolerance, the cut
-#: is tried again this far above and below it, across the peduncle in its vertical
-#: plane [m]: with the gate's 8 mm either side, the tries together cover perpendicular
-#: errors up to 20 mm (the priors' errors on hard seeds 8, 12, 13, 15 at 5b52497: 7-15
-#: mm, mostly in height; the nominal peduncle's tilt and length are a guess).
-BLOCKED_CUT_STEP_M = 1.5 * CUT_TOLERANCE_M
+#: is tried again this far above and below it (then twice as far), across the peduncle
+#: in its vertical plane [m]. The gate's 8 mm either side of each try leaves no gap in
+#: height between tries for a sideways error up to 6 mm (the priors' first cuts on the
+#: hard seeds 0-49 that failed at ecd62d4: 5-15 mm off in height, 0-7 mm sideways for
+#: most; at 12 mm steps seed 20's 6 + 6 mm fell between the tries).
+BLOCKED_CUT_STEP_M = 1.25 * CUT_TOLERANCE_M
 
 
 class CutAndGrip(PrimitiveAction, PerceivingNode):
@@ -95,11 +96,12 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         blocked_retries: After ``cut_blocked``, when Q3's ``expected_error_m`` exceeds
             the cut gate's tolerance (``CUT_TOLERANCE_M``: a prior, the peduncle
             hidden), cut again at most this many times, :data:`BLOCKED_CUT_STEP_M`
-            above, then below the cut point across the peduncle, then twice as far
-            (the cutter homes between tries), as many as cover ``expected_error_m``
-            (2 for a 20 mm prior, 4 for a 50 mm one). 0: the blocked cut fails the truss.
-            The default 2: on hard seeds 0-15 (colour) the third and fourth tries of a
-            stem prior cut nothing (seeds 5, 6, 8, 12; ~10 s each failed truss).
+            above, then below the cut point across the peduncle, then twice as far,
+            as many as cover ``expected_error_m`` (4 for a 20 mm prior, 6 for a 50 mm
+            one). 0: the blocked cut fails the truss.
+        home_between_blocked: Home the cutter between blocked-cut tries. False (the
+            default): the next try's reach starts where the blocked one ended (back out
+            to its pre-cut pose, then in), ~3 s a try instead of ~6.5 s with the home.
     """
 
     #: Reach failures after which another approach is tried.
@@ -122,7 +124,8 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         backhand_base: bool = True,
         reach_retries_leaf_held: int | None = None,
         view_wait_s: float = VIEW_WAIT_S,
-        blocked_retries: int = 2,
+        blocked_retries: int = 6,
+        home_between_blocked: bool = False,
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
         if not (isinstance(blocked_retries, int) and blocked_retries >= 0):
@@ -130,6 +133,7 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
                 f"{self.name}: blocked_retries must be an integer >= 0, got {blocked_retries!r}"
             )
         self.blocked_retries = blocked_retries
+        self.home_between_blocked = bool(home_between_blocked)
         self._blocked: list[dict[str, Any]] = []
         self.reach_retries_leaf_held = (
             None if reach_retries_leaf_held is None else int(reach_retries_leaf_held)
@@ -405,6 +409,8 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             # the cut a step above, then below it.
             nxt = self._blocked.pop(0)
             self.feedback_message = f"cut blocked on an unsure cut point; trying {nxt['target']}"
+            if not self.home_between_blocked:
+                return [nxt]
             return [{"arm": self.arm, "action": "home", "speed": self.speed}, nxt]
         if self.backhand_base and self._towards_cutter and self.bb.holding_leaf:
             # Inward cuts with the leaf held on such a truss: after a first failure the

@@ -955,13 +955,15 @@ class ColorPerceiver:
 
         For when the strand does not lead to a stem (a leaf hides the peduncle): among
         the stems behind the fruit (as in :meth:`_stem_axis`), the one nearest the
-        fruit's centroid horizontally, within ``stem_fruit_reach_m``; else None.
+        fruit's centroid horizontally, within ``stem_fruit_reach_m``; else the only
+        such stem within ``stem_fruit_far_m`` (none when two are that near); else None.
         """
         c = self.config
         cam = obs.cam_to_world[:2, 3]
         fruit = obs.pixel_to_world(g.centroid[0], g.centroid[1], g.depth + c.fruit_radius_m)
         reach = float(np.linalg.norm(fruit[:2] - cam)) + c.stem_behind_m
         best, best_d = None, c.stem_fruit_reach_m
+        far: list[NDArray[np.float64]] = []
         for st in self._stems(self._frame(obs)):
             xy = np.asarray(st.xy, float)
             if float(np.linalg.norm(xy - cam)) < reach:
@@ -969,6 +971,12 @@ class ColorPerceiver:
             d = float(np.linalg.norm(xy - fruit[:2]))
             if d < best_d:
                 best, best_d = xy, d
+            if d < c.stem_fruit_far_m:
+                far.append(xy)
+        if best is None and len(far) == 1:
+            # The fruit seen are the truss's nearest to the camera (the rest hidden):
+            # their centroid lies farther from the own stem than the truss's does.
+            best = far[0]
         return best
 
     def _estimate_cut(

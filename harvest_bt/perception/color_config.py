@@ -122,6 +122,10 @@ class ColorConfig:
             depth behind the truss and nearest its fruit (horizontally), within this,
             is taken for its own (scenes: fruit 0.10-0.22 m from their stem, plants
             >= 0.2 m apart) [m].
+        stem_fruit_far_m: ... else the one stem seen behind the truss within this of
+            its fruit, when no other stem lies that near (the fruit seen are the
+            nearest to the camera of a truss hanging towards it: their centroid can
+            lie 0.26-0.28 m from the stem, hard seeds 17, 48) [m]; 0 turns it off.
         rachis_piece_m: A strand seen only farther than ``peduncle_zone_m`` from the
             stem is a rachis piece (its line leads back to the stem) when at least this
             long in 3D and ...
@@ -207,6 +211,7 @@ class ColorConfig:
     fruit_min_radius_m: float = 0.008
     fallback_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.045)
     stem_fruit_reach_m: float = 0.25
+    stem_fruit_far_m: float = 0.35
     rachis_piece_m: float = 0.03
     rachis_min_slope: float = 0.3
     truss_hang_m: float = 0.15
