@@ -109,11 +109,30 @@ def test_blocked_retries_cover_the_expected_error_and_are_bounded(expected_error
     assert world.trusses[0].state == "hanging"
 
 
-def test_blocked_cut_on_a_sure_answer_is_not_retried():
-    rt, _ = run(0.007, ["cut_blocked", "ok"])
+def test_blocked_cut_on_a_sure_answer_is_tried_a_step_above_and_below_only():
+    rt, world = run(0.007, ["cut_blocked"] * 8)
     o = blackboard.read("outcomes")["truss0"]
     assert (o.outcome, o.reason) == ("failed", "cut_blocked")
-    assert len(sent_cuts(rt)) == 1
+    cuts = sent_cuts(rt)
+    assert len(cuts) == 3  # sure_blocked_retries=2
+    moved = [across(cuts[0]["target"], c["target"], AXIS) for c in cuts[1:]]
+    assert [round(d, 4) for d, _, _ in moved] == [round(BLOCKED_CUT_STEP_M, 4)] * 2
+    assert [dz > 0 for _, _, dz in moved] == [True, False]
+    assert world.trusses[0].state == "hanging"
+
+
+def test_no_blocked_tries_on_a_sure_answer_when_switched_off():
+    answer = CutPointAnswer(
+        latency_ms=0.1,
+        pixel=(1.0, 1.0),
+        point=(0.5, 0.0, 1.2),
+        evidence={"expected_error_m": 0.007},
+    )
+    primitive = {"target": [0.5, 0.0, 1.2]}
+    assert len(CutAndGrip()._blocked_tries(primitive, answer, list(AXIS))) == 2
+    assert CutAndGrip(sure_blocked_retries=0)._blocked_tries(primitive, answer, list(AXIS)) == []
+    unknown = CutPointAnswer(latency_ms=0.1, pixel=(1.0, 1.0), point=(0.5, 0.0, 1.2))
+    assert CutAndGrip()._blocked_tries(primitive, unknown, list(AXIS)) == []
 
 
 def test_blocked_tries_are_across_a_tilted_peduncle():
@@ -138,6 +157,8 @@ def test_blocked_tries_are_across_a_tilted_peduncle():
 def test_blocked_retries_must_be_a_count():
     with pytest.raises(SetupError, match="blocked_retries"):
         CutAndGrip(blocked_retries=-1)
+    with pytest.raises(SetupError, match="sure_blocked_retries"):
+        CutAndGrip(sure_blocked_retries=1.5)
 
 
 def test_a_larger_budget_steps_farther_for_a_stem_prior_only():

@@ -99,6 +99,11 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             above, then below the cut point across the peduncle, then twice as far,
             as many as cover ``expected_error_m`` (4 for a 20 mm prior, 6 for a 50 mm
             one). 0: the blocked cut fails the truss.
+        sure_blocked_retries: The same after ``cut_blocked`` on a sure answer (an
+            ``expected_error_m`` within the gate's tolerance: a peduncle fit), at most
+            this many tries (one step above, one below, ...). A fit's cut point can
+            still be off by the gate (hard seeds 60 and 77 at ecd62d4: kink fits 10 mm
+            below the peduncle, blocked at 9.7-9.8 mm). 0: no tries.
         home_between_blocked: Home the cutter between blocked-cut tries. False (the
             default): the next try's reach starts where the blocked one ended (back out
             to its pre-cut pose, then in), ~3 s a try instead of ~6.5 s with the home.
@@ -125,13 +130,17 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         reach_retries_leaf_held: int | None = None,
         view_wait_s: float = VIEW_WAIT_S,
         blocked_retries: int = 6,
+        sure_blocked_retries: int = 2,
         home_between_blocked: bool = False,
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
-        if not (isinstance(blocked_retries, int) and blocked_retries >= 0):
-            raise SetupError(
-                f"{self.name}: blocked_retries must be an integer >= 0, got {blocked_retries!r}"
-            )
+        for label, count in (
+            ("blocked_retries", blocked_retries),
+            ("sure_blocked_retries", sure_blocked_retries),
+        ):
+            if not (isinstance(count, int) and count >= 0):
+                raise SetupError(f"{self.name}: {label} must be an integer >= 0, got {count!r}")
+        self.sure_blocked_retries = sure_blocked_retries
         self.blocked_retries = blocked_retries
         self.home_between_blocked = bool(home_between_blocked)
         self._blocked: list[dict[str, Any]] = []
@@ -339,12 +348,17 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
     ) -> list[dict[str, Any]]:
         """The cuts to try after ``cut_blocked``: above, then below the cut point, farther.
 
-        None when Q3's ``expected_error_m`` is within the cut gate's tolerance (or
-        unknown): a sure cut point that was blocked is not off by a step.
+        As many as cover Q3's ``expected_error_m``, at most ``blocked_retries``; at most
+        ``sure_blocked_retries`` when it is within the cut gate's tolerance (a fit, off
+        by a little more than the gate when it is); none when it is unknown.
         """
         evidence = getattr(answer, "evidence", None) or {}
         err = evidence.get("expected_error_m")
-        if self.blocked_retries <= 0 or err is None or float(err) <= CUT_TOLERANCE_M:
+        if err is None:
+            return []
+        sure = float(err) <= CUT_TOLERANCE_M
+        budget = self.sure_blocked_retries if sure else self.blocked_retries
+        if budget <= 0:
             return []
         a = [float(c) for c in axis]
         n = math.sqrt(sum(c * c for c in a))
@@ -359,9 +373,9 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         up = [c / m for c in up]
         # Steps either side until the band the tries cover (each the gate's tolerance
         # either side) reaches the expected error, at most blocked_retries in all.
-        per_side = math.ceil((float(err) - CUT_TOLERANCE_M) / BLOCKED_CUT_STEP_M - 1e-9)
+        per_side = max(1, math.ceil((float(err) - CUT_TOLERANCE_M) / BLOCKED_CUT_STEP_M - 1e-9))
         tries = []
-        for k in range(min(self.blocked_retries, 2 * per_side)):
+        for k in range(min(budget, 2 * per_side)):
             sign = 1.0 if k % 2 == 0 else -1.0
             step = BLOCKED_CUT_STEP_M * (1 + k // 2) * sign
             target = [round(c + step * u, 5) for c, u in zip(primitive["target"], up, strict=True)]
