@@ -236,3 +236,96 @@ def test_perceiver_is_never_asked_without_a_frame():
     world = FakeWorld([[0.6]])
     per = FakePerceiver(world)
     assert per.asked == []
+
+
+# --- the runtime's lean tick and status log ------------------------------------------------
+def _toy_tree() -> py_trees.behaviour.Behaviour:
+    """Composites and leaves whose statuses change every few ticks."""
+    root = py_trees.composites.Selector("root", memory=False)
+    for i in range(3):
+        seq = py_trees.composites.Sequence(f"seq{i}", memory=i == 1)
+        seq.add_children(
+            [
+                py_trees.behaviours.SuccessEveryN(f"every{i}", n=3 + i),
+                py_trees.behaviours.Periodic(f"periodic{i}", n=2 + i),
+                py_trees.behaviours.Running(f"running{i}"),
+            ]
+        )
+        root.add_child(seq)
+    return root
+
+
+def test_walk_lists_the_nodes_in_iterate_order():
+    from harvest_bt.behaviours.runtime import walk
+
+    for root in (build_tree("copick"), _toy_tree(), py_trees.behaviours.Success("leaf")):
+        assert [n.id for n in walk(root)] == [n.id for n in root.iterate()]
+
+
+def test_lean_tree_ticks_as_py_trees_does():
+    """Same statuses every tick, same count and handler calls; with a visitor, py_trees'."""
+    from harvest_bt.behaviours.runtime import LeanBehaviourTree
+
+    plain = py_trees.trees.BehaviourTree(_toy_tree())
+    lean = LeanBehaviourTree(_toy_tree())
+    calls: dict[str, list[int]] = {"plain": [], "lean": []}
+    plain.add_post_tick_handler(lambda t: calls["plain"].append(t.count))
+    lean.add_post_tick_handler(lambda t: calls["lean"].append(t.count))
+    for _ in range(40):
+        plain.tick()
+        lean.tick()
+        assert [n.status for n in lean.root.iterate()] == [n.status for n in plain.root.iterate()]
+    assert lean.count == plain.count == 40
+    assert calls["lean"] == calls["plain"]
+    visitor = py_trees.visitors.SnapshotVisitor()
+    lean.visitors.append(visitor)
+    lean.tick()
+    assert len(visitor.visited) >= 2  # visitors are run as py_trees runs them
+
+
+def test_status_log_lists_every_change_as_a_full_comparison_does():
+    """The runtime skips unchanged ticks; its log equals comparing every node every tick."""
+    rt, world, ex, per = fake_runtime([[0.6], []], script={"lift": ["leaf_overstretched"]})
+    reference: list[tuple[int, dict[str, str]]] = []
+    last: dict[str, str] = {}
+
+    def full(tree: py_trees.trees.BehaviourTree) -> None:
+        nonlocal last
+        statuses = {node.name: node.status.value for node in tree.root.iterate()}
+        changed = {k: v for k, v in statuses.items() if last.get(k) != v}
+        if changed:
+            reference.append((rt.clock.tick, changed))
+        last = statuses
+
+    rt.tree.add_post_tick_handler(full)
+    assert rt.run(max_sim_time=200)
+    assert len(rt.status_log) > 10
+    assert rt.status_log == reference
+    assert rt.statuses() == last
+
+
+def test_joint_limit_monitor_names_joints_beyond_their_range():
+    import math
+
+    mujoco = pytest.importorskip("mujoco")
+    from harvest_bt.behaviours.safety import joint_limit_monitor
+
+    model = mujoco.MjModel.from_xml_string(
+        """<mujoco><compiler angle="radian"/><worldbody>
+        <body name="l"><joint name="left/elbow" type="hinge" range="-1 1"/>
+          <geom size="0.1"/>
+          <body name="r"><joint name="right/wrist_1" type="hinge" range="-2 2"/>
+            <geom size="0.1"/>
+            <body name="c"><joint name="left/claw" type="hinge" range="0 0.1"/>
+              <geom size="0.1"/></body></body></body>
+        </worldbody></mujoco>"""
+    )
+    data = mujoco.MjData(model)
+    check = joint_limit_monitor(model, data, margin=0.01)
+    assert check() == []
+    data.qpos[:] = [1.005, -2.005, 0.5]  # within the margin; the claw is not an arm joint
+    assert check() == []
+    data.qpos[:] = [1.02, -2.02, 0.0]
+    assert check() == ["left/elbow", "right/wrist_1"]
+    data.qpos[:] = [math.nan, 0.0, 0.0]
+    assert check() == ["left/elbow"]

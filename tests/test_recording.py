@@ -165,6 +165,42 @@ def test_body_poses_follow_physics_at_the_pose_rate(small, tmp_path):
     assert joints[-1].value == pytest.approx([data.qpos[0]], abs=1e-9)
 
 
+def test_pose_rows_do_not_depend_on_how_often_they_are_flushed(small, tmp_path):
+    """Poses are kept as one array row per instant and split per body at flush.
+
+    Flushing after every row or once at close gives the same rows per body; a body that
+    comes to rest (the ball on the floor) gets no more rows.
+    """
+    model, _ = small
+    got = {}
+    for period in (1e-9, 3600.0):
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        path = tmp_path / f"poses_{period}.rrd"
+        rec = Recorder.create(rrd=path, flush_period_s=period)
+        rec.log_model(model, data)
+        data.ctrl[0] = 1.0
+        for step in range(1500):  # 3 s: the ball falls and rests
+            mujoco.mj_step(model, data)
+            rec.set_time(tick=step // 5)
+            rec.log_body_poses(model, data)
+        rec.close()
+        read = read_recording(path)
+        got[period] = {
+            key: [(r.tick, r.sim_time, r.value) for r in rows]
+            for key, rows in read.rows.items()
+            if key[0].startswith("/world/bodies/") and key[0] not in read.static_paths
+        }
+    assert got[1e-9] == got[3600.0]
+    tool = got[3600.0][(f"/{ep.body_path('arm/tool')}", "Transform3D:translation")]
+    ball = got[3600.0][(f"/{ep.body_path('ball')}", "Transform3D:translation")]
+    assert 70 <= len(tool) <= 76  # 25 Hz for 3 s, and the first pose
+    assert 5 < len(ball) < len(tool)  # no rows once at rest
+    assert [t for t, _, _ in tool] == sorted(t for t, _, _ in tool)
+    with pytest.raises(RecordingError, match="flush_period_s must be > 0"):
+        Recorder.create(rrd=tmp_path / "bad.rrd", flush_period_s=0.0)
+
+
 # --- primitives ------------------------------------------------------------------------
 def test_every_primitive_appears_verbatim_per_arm(tmp_path):
     path = tmp_path / "prims.rrd"

@@ -3,9 +3,14 @@
 :class:`TreeRuntime` builds the services every node gets at ``setup`` (the clock,
 the channel, the arm registry, the decision log), resets the ``/harvest`` blackboard,
 and ticks: service the arms, tick the tree, then advance the executor
-``steps_per_tick`` control periods. A snapshot visitor and a post-tick handler keep
-one status log for the whole tree (which nodes changed status at which tick), for the
-recorder and for replay, instead of logging in every node.
+``steps_per_tick`` control periods. A post-tick handler keeps one status log for the
+whole tree (which nodes changed status at which tick), for the recorder and for
+replay, instead of logging in every node.
+
+Per tick the bookkeeping is kept to what changes: the tree is ticked without
+py_trees' visitor passes while it has no visitors (:class:`LeanBehaviourTree`), and
+the status log compares a flat list of statuses before it builds a dict (a py_trees
+``iterate()`` over the ~46 nodes of the CoPick tree costs ~50 us, each tick).
 """
 
 from __future__ import annotations
@@ -23,6 +28,51 @@ from harvest_bt.behaviours.clock import SimClock
 from harvest_bt.behaviours.errors import SetupError
 from harvest_bt.behaviours.services import DecisionLog
 from primitives.exceptions import HarvestBTError
+
+
+def walk(root: py_trees.behaviour.Behaviour) -> list[py_trees.behaviour.Behaviour]:
+    """Every node under ``root`` in ``root.iterate()``'s order (post-order), as a list.
+
+    The same nodes in the same order as py_trees' generator, ~6x faster (no nested
+    generators).
+    """
+    out = []
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        out.append(node)
+        stack.extend(node.children)
+    out.reverse()
+    return out
+
+
+class LeanBehaviourTree(py_trees.trees.BehaviourTree):
+    """A ``BehaviourTree`` whose tick skips the visitor passes while it has no visitors.
+
+    py_trees' ``tick`` walks the whole tree once more after ticking it, for "full"
+    visitors, even when there are none. With visitors added, it ticks as py_trees does.
+    """
+
+    def tick(
+        self,
+        pre_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
+        post_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
+    ) -> None:
+        """Tick once, with the handlers, as ``BehaviourTree.tick``."""
+        if self.visitors:
+            super().tick(pre_tick_handler, post_tick_handler)
+            return
+        if pre_tick_handler is not None:
+            pre_tick_handler(self)
+        for handler in self.pre_tick_handlers:
+            handler(self)
+        for _ in self.root.tick():
+            pass
+        for handler in self.post_tick_handlers:
+            handler(self)
+        if post_tick_handler is not None:
+            post_tick_handler(self)
+        self.count += 1
 
 
 class TreeRuntime:
@@ -71,13 +121,13 @@ class TreeRuntime:
         blackboard.reset(
             working_positions=positions, rail_position=positions[0], work_rail=positions[0]
         )
-        self.tree = py_trees.trees.BehaviourTree(root)
-        self.snapshot = py_trees.visitors.SnapshotVisitor()
-        self.tree.visitors.append(self.snapshot)
+        self.tree = LeanBehaviourTree(root)
         #: Called after every executor control step (e.g. to log body poses).
         self.step_hooks: list[Callable[[], None]] = []
         self.status_log: list[tuple[int, dict[str, str]]] = []
         self._last_status: dict[str, str] = {}
+        self._last_nodes: list[py_trees.behaviour.Behaviour] = []
+        self._last_codes: list[common.Status] = []
         self.tree.add_post_tick_handler(self._post_tick)
         self.tree.setup(
             executor=executor,
@@ -93,7 +143,12 @@ class TreeRuntime:
         )
 
     def _post_tick(self, tree: py_trees.trees.BehaviourTree) -> None:
-        statuses = {node.name: node.status.value for node in tree.root.iterate()}
+        nodes = walk(tree.root)
+        codes = [node.status for node in nodes]
+        if codes == self._last_codes and nodes == self._last_nodes:
+            return  # no node changed status (the common tick): nothing to log
+        self._last_nodes, self._last_codes = nodes, codes
+        statuses = {node.name: node.status.value for node in nodes}
         changed = {k: v for k, v in statuses.items() if self._last_status.get(k) != v}
         if changed:
             self.status_log.append((self.clock.tick, changed))

@@ -56,8 +56,18 @@ def joint_limit_monitor(
         if name.startswith(prefixes) and arm_joint and model.jnt_limited[j]:
             joints.append((name, int(model.jnt_qposadr[j]), *model.jnt_range[j]))
 
+    names = [n for n, _, _, _ in joints]
+    adr = np.array([a for _, a, _, _ in joints], dtype=np.int64)
+    low = np.array([lo - margin for _, _, lo, _ in joints], dtype=float)
+    high = np.array([hi + margin for _, _, _, hi in joints], dtype=float)
+
     def check() -> list[str]:
-        return [n for n, adr, lo, hi in joints if not lo - margin <= data.qpos[adr] <= hi + margin]
+        # One array comparison per tick (a NaN joint counts as beyond, as before).
+        q = data.qpos[adr]
+        within = (low <= q) & (q <= high)
+        if within.all():
+            return []
+        return [n for n, ok in zip(names, within.tolist(), strict=True) if not ok]
 
     return check
 
@@ -76,6 +86,8 @@ class SafetyGuard(HarvestNode):
         self.faults: list[dict[str, Any]] = []
         self._seen_errors = 0
         self._arm_arm_seen: dict[Any, int] = {}
+        # Records whose final result was checked (a final result never changes).
+        self._final_checked: set[int] = set()
         self._handling = False
 
     def _detect(self) -> str | None:
@@ -86,12 +98,14 @@ class SafetyGuard(HarvestNode):
             return f"executor error: {message}"
         for record in channel.sent:
             result = record.result
-            if result is None:
+            if result is None or id(record) in self._final_checked:
                 continue
             n = int(dict(getattr(result, "contacts", {}) or {}).get("arm_arm", 0))
             if n > self._arm_arm_seen.get(id(record), 0):
                 self._arm_arm_seen[id(record)] = n
                 return f"arm-arm contact ({record.arm} {record.json.get('action')})"
+            if record.done:
+                self._final_checked.add(id(record))
         limits = self.services.get("joint_limits")
         if limits is not None:
             beyond = list(limits())

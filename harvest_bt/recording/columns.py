@@ -1,11 +1,18 @@
 """Rows kept in memory and sent as columns, for what is logged at every step.
 
-Body poses (~40 bodies at 25 Hz), tree statuses (every node, every tick) and the arms'
+Body poses (~30 bodies at 25 Hz), tree statuses (every node, every tick) and the arms'
 markers (IK target and tool, every few ticks) would
 cost one ``RecordingStream.log`` call each, about 50-100 us apiece; buffering them
 and sending each entity's rows with one ``send_columns`` call costs a list append per
 row, and gives fewer, larger chunks (smaller files). The recorder flushes every
-simulated second or so, before anything that must come after them, and on close.
+second (a live viewer) or ten seconds (a file only) of wall time, before anything that
+must come after them, and on close.
+
+Body poses are kept as one row of arrays per logged instant (every moving body's pose
+and whether it moved, :meth:`ColumnBuffer.add_poses`) and split per body only at
+:meth:`ColumnBuffer.flush`: a pose instant costs a few array copies instead of one
+append per body. Each ``send_columns`` costs ~0.3 ms whatever its length, so fewer
+flushes cost less.
 """
 
 from __future__ import annotations
@@ -27,6 +34,18 @@ class _Series:
     values: list[Any] = field(default_factory=list)
 
 
+@dataclass
+class _PoseRows:
+    """Poses of one list of bodies, one row per logged instant (see ``add_poses``)."""
+
+    paths: list[str]
+    ticks: list[int] = field(default_factory=list)
+    sims: list[float] = field(default_factory=list)
+    translations: list[np.ndarray] = field(default_factory=list)
+    quats: list[np.ndarray] = field(default_factory=list)
+    changed: list[np.ndarray] = field(default_factory=list)
+
+
 class ColumnBuffer:
     """Buffered rows per entity path, sent with ``send_columns`` on :meth:`flush`.
 
@@ -38,6 +57,7 @@ class ColumnBuffer:
     def __init__(self, stream: rr.RecordingStream, max_rows: int = 20_000) -> None:
         self._stream = stream
         self._series: dict[str, _Series] = {}
+        self._poses: dict[int, _PoseRows] = {}
         self._rows = 0
         self._max_rows = max_rows
 
@@ -62,6 +82,40 @@ class ColumnBuffer:
     ) -> None:
         """A body pose row (translation [m], quaternion x, y, z, w)."""
         self._add(path, "pose", tick, sim, (translation, quat_xyzw))
+
+    def add_poses(
+        self,
+        paths: list[str],
+        tick: int,
+        sim: float,
+        translations: np.ndarray,
+        quats_xyzw: np.ndarray,
+        changed: np.ndarray,
+    ) -> None:
+        """One instant of many bodies' poses: a row for body ``i`` where ``changed[i]``.
+
+        Body ``i`` is the entity ``paths[i]``.
+
+        Args:
+            paths: Entity path per body; pass the same list object every time (rows are
+                grouped by it).
+            tick: Tick of the instant.
+            sim: Sim time of the instant [s].
+            translations: (n, 3) positions [m] (copied as float32).
+            quats_xyzw: (n, 4) quaternions x, y, z, w (copied as float32).
+            changed: (n,) bool: which bodies get a row.
+        """
+        block = self._poses.get(id(paths))
+        if block is None or block.paths is not paths:
+            block = self._poses[id(paths)] = _PoseRows(paths)
+        block.ticks.append(int(tick))
+        block.sims.append(float(sim))
+        block.translations.append(np.array(translations, dtype=np.float32))
+        block.quats.append(np.array(quats_xyzw, dtype=np.float32))
+        block.changed.append(np.array(changed, dtype=bool))
+        self._rows += int(np.count_nonzero(changed))
+        if self._rows >= self._max_rows:
+            self.flush()
 
     def add_scalar(self, path: str, tick: int | None, sim: float | None, value: Any) -> None:
         """A scalar row: one number, or one number per series."""
@@ -92,6 +146,9 @@ class ColumnBuffer:
     def flush(self) -> None:
         """Send every buffered row; the buffer is empty afterwards."""
         series, self._series, self._rows = self._series, {}, 0
+        poses, self._poses = self._poses, {}
+        for block in poses.values():
+            self._send_poses(block)
         for path, s in series.items():
             indexes = []
             if all(t is not None for t in s.ticks):
@@ -102,6 +159,28 @@ class ColumnBuffer:
                 indexes.append(rr.TimeColumn(TICK, sequence=[0]))
                 s.values = s.values[-1:]
             self._stream.send_columns(path, indexes=indexes, columns=_columns(s))
+
+    def _send_poses(self, block: _PoseRows) -> None:
+        """Each body's rows of a pose block, one ``send_columns`` per body that moved."""
+        if not block.ticks:
+            return
+        changed = np.stack(block.changed)  # (instants, bodies)
+        translations = np.stack(block.translations)  # (instants, bodies, 3)
+        quats = np.stack(block.quats)  # (instants, bodies, 4)
+        ticks = np.asarray(block.ticks, dtype=np.int64)
+        sims = np.asarray(block.sims, dtype=float)
+        for i in np.flatnonzero(changed.any(axis=0)).tolist():
+            rows = changed[:, i]
+            self._stream.send_columns(
+                block.paths[i],
+                indexes=[
+                    rr.TimeColumn(TICK, sequence=ticks[rows]),
+                    rr.TimeColumn(SIM_TIME, duration=sims[rows]),
+                ],
+                columns=rr.Transform3D.columns(
+                    translation=translations[rows, i], quaternion=quats[rows, i]
+                ),
+            )
 
 
 def _columns(s: _Series) -> Any:

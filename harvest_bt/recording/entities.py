@@ -10,6 +10,8 @@ becomes a child of a ``plant0`` entity (which would chain their transforms).
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import rerun as rr
 
 from primitives.exceptions import RecordingError
@@ -44,8 +46,12 @@ REPORT = "metrics/report"
 ARMS: tuple[str, ...] = ("left", "right")
 
 
+@lru_cache(maxsize=8192)
 def part(name: str) -> str:
-    """Escape an outside name (body, geom, node) into exactly one entity-path part."""
+    """Escape an outside name (body, geom, node) into exactly one entity-path part.
+
+    Cached: the recorder builds the same paths (metrics, markers, statuses) every tick.
+    """
     if not name:
         raise RecordingError("an entity name must not be empty", where="entity name")
     return str(rr.escape_entity_path_part(name))
@@ -56,6 +62,7 @@ def body_path(body_name: str) -> str:
     return f"{BODIES}/{part(body_name)}"
 
 
+@lru_cache(maxsize=4096)
 def marker_path(name: str) -> str:
     """Entity of one 3D marker: ``world/markers/<name>`` (``/`` in name nests)."""
     return f"{MARKERS}/{_nested(name, 'marker name')}"
@@ -84,6 +91,7 @@ def perception_path(question: str) -> str:
     return f"{PERCEPTION}/{part(question)}"
 
 
+@lru_cache(maxsize=4096)
 def metric_path(name: str) -> str:
     """Entity of one scalar series: ``metrics/<name>`` (``/`` in name nests)."""
     return f"{METRICS}/{_nested(name, 'metric name')}"

@@ -42,8 +42,12 @@ from primitives.exceptions import RecordingError
 _MOVE_TOL_M = 1e-4
 _TURN_TOL = 1e-4
 _FAILED_STATUSES = ("failed", "cancelled", "invalid")
-#: Buffered per-step rows (poses, statuses) are sent at least this often [s of wall time].
+#: Buffered per-step rows (poses, statuses) are sent at least this often [s of wall time]
+#: when a viewer is live (``spawn``, ``serve_web``).
 FLUSH_PERIOD_S = 1.0
+#: ... and this often when the recording goes to a file only (nobody watches it live;
+#: every flush costs ~0.3 ms per entity with rows, ~30 ms in an episode).
+FILE_FLUSH_PERIOD_S = 10.0
 
 
 class Recorder(BaseRecorder):
@@ -55,6 +59,9 @@ class Recorder(BaseRecorder):
         pose_rate_hz: Body poses are logged at most this often in simulated time [Hz].
         jpeg_quality: JPEG quality of colour images, 1-100.
         depth_stride: Depth images are subsampled by this factor (1 = full size).
+        flush_period_s: Buffered per-step rows are sent at least this often [s of wall
+            time] (:data:`FLUSH_PERIOD_S`; ``create`` gives a file-only recording
+            :data:`FILE_FLUSH_PERIOD_S`).
     """
 
     def __init__(
@@ -65,7 +72,10 @@ class Recorder(BaseRecorder):
         pose_rate_hz: float = 25.0,
         jpeg_quality: int = 75,
         depth_stride: int = 2,
+        flush_period_s: float = FLUSH_PERIOD_S,
     ) -> None:
+        if not (flush_period_s > 0.0 and math.isfinite(flush_period_s)):
+            raise RecordingError(f"flush_period_s must be > 0, got {flush_period_s}", "Recorder")
         if not (pose_rate_hz > 0.0 and math.isfinite(pose_rate_hz)):
             raise RecordingError(f"pose_rate_hz must be > 0, got {pose_rate_hz}", "Recorder")
         if not 1 <= int(jpeg_quality) <= 100:
@@ -75,6 +85,7 @@ class Recorder(BaseRecorder):
         self._stream = stream
         self._buffer = ColumnBuffer(stream)
         self._last_flush = time.monotonic()
+        self._flush_period = float(flush_period_s)
         self._tick: int | None = None
         self._sim: float | None = None
         # The tick and sim time last set on the stream (see _sync_time).
@@ -113,6 +124,7 @@ class Recorder(BaseRecorder):
         pose_rate_hz: float = 25.0,
         jpeg_quality: int = 75,
         depth_stride: int = 2,
+        flush_period_s: float | None = None,
     ) -> BaseRecorder:
         """Open a recording to the outputs asked for; a NullRecorder when none is asked.
 
@@ -129,6 +141,9 @@ class Recorder(BaseRecorder):
             pose_rate_hz: See :class:`Recorder`.
             jpeg_quality: See :class:`Recorder`.
             depth_stride: See :class:`Recorder`.
+            flush_period_s: See :class:`Recorder`; None: :data:`FLUSH_PERIOD_S` with a
+                live viewer (``spawn``, ``serve_web``), :data:`FILE_FLUSH_PERIOD_S` to a
+                file only.
         """
         if rrd is None and not spawn and not serve_web:
             return NullRecorder()
@@ -136,6 +151,9 @@ class Recorder(BaseRecorder):
         outputs = open_outputs(
             rrd, spawn, serve_web, grpc_port=grpc_port, web_port=web_port, open_browser=open_browser
         )
+        period = flush_period_s
+        if period is None:
+            period = FLUSH_PERIOD_S if spawn or serve_web else FILE_FLUSH_PERIOD_S
         bp = blueprint if blueprint is not None else default_blueprint()
         stream.set_sinks(*outputs.sinks)
         stream.send_blueprint(bp, make_active=True, make_default=True)
@@ -145,6 +163,7 @@ class Recorder(BaseRecorder):
             pose_rate_hz=pose_rate_hz,
             jpeg_quality=jpeg_quality,
             depth_stride=depth_stride,
+            flush_period_s=period,
         )
 
     # --- state -------------------------------------------------------------------
@@ -207,7 +226,7 @@ class Recorder(BaseRecorder):
 
     def _maybe_flush(self) -> None:
         now = time.monotonic()
-        if now - self._last_flush >= FLUSH_PERIOD_S:
+        if now - self._last_flush >= self._flush_period:
             self.flush()
 
     def flush(self) -> None:
@@ -283,11 +302,10 @@ class Recorder(BaseRecorder):
             pos = np.where(changed[:, None], pos, p0)
             quat = np.where(changed[:, None], quat, q0)
         self._last_poses = (pos, quat)
-        xyzw = quat[:, [1, 2, 3, 0]]
-        paths = self._moving_paths(layout)
-        add = self._buffer.add_pose
-        for i in np.flatnonzero(changed).tolist():
-            add(paths[i], tick, t, pos[i], xyzw[i])
+        # Rows of every moving body at once; split per body at flush (columns.py).
+        self._buffer.add_poses(
+            self._moving_paths(layout), tick, t, pos, quat[:, [1, 2, 3, 0]], changed
+        )
         self._log_joints(model, data, tick, t)
         self._maybe_flush()
         return True
@@ -550,6 +568,12 @@ class Recorder(BaseRecorder):
         Buffered like poses: sent within a second of wall time, or at :meth:`flush`.
         """
         path = ep.metric_path(name)
+        if type(value) is float:  # the common case: one number, nothing to convert
+            if self._closed:
+                raise RecordingError(f"{path}: the recorder is closed", where=path)
+            self._buffer.add_scalar(path, *self._times(), value)
+            self._maybe_flush()
+            return
         try:
             arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
         except (TypeError, ValueError) as exc:
