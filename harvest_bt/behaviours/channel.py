@@ -140,6 +140,9 @@ class PrimitiveChannel:
         self.errors: list[str] = []
         self.base_moves: list[dict[str, Any]] = []
         self._by_handle: dict[Any, SentPrimitive] = {}
+        # The records of ``sent`` not yet known to be over, in ``sent`` order (a
+        # terminal result stays terminal: ``running`` need not look at the others).
+        self._live: list[SentPrimitive] = []
         #: Called with the record right after a primitive reached the executor.
         self.on_sent: list[Callable[[SentPrimitive], None]] = []
         #: Called with the record once, when its result first turns terminal.
@@ -179,6 +182,7 @@ class PrimitiveChannel:
             sim_time=float(self.executor.sim_time),
         )
         self.sent.append(record)
+        self._live.append(record)
         self._by_handle[handle] = record
         for listener in self.on_sent:
             listener(record)
@@ -245,11 +249,14 @@ class PrimitiveChannel:
     def running(self) -> list[SentPrimitive]:
         """Primitives sent and not yet known to be over (polls them first)."""
         out = []
-        for record in self.sent:
+        live = []
+        for record in self._live:
             if not record.done:
                 self.poll(record.handle)
                 if not record.done:
                     out.append(record)
+                    live.append(record)
+        self._live = live
         return out
 
     def cancel_all(self) -> list[SentPrimitive]:
