@@ -239,6 +239,10 @@ def run_episode(
         runtime.tick()
         if on_tick is not None:
             on_tick(runtime)
+    if recording:
+        # The rows the recorder still buffers are part of the episode's cost: send them
+        # before the wall time is taken (a file-only recorder flushes every 10 s).
+        recorder.flush()
     wall = time.perf_counter() - t0
     rows, unmatched = score_trusses(world, blackboard.read("outcomes"))
     guard = runtime.tree.root.children[0] if runtime.tree.root.children else None

@@ -151,3 +151,15 @@ def test_head_camera_renders_without_anti_aliasing_by_default(scene) -> None:  #
     assert 0 < np.mean(diff > 10) < 0.03 and np.mean(diff) < 1.5
     with pytest.raises(RenderError, match="samples must be in 0 .. 16"):
         HeadCamera(model, samples=32)
+
+
+def test_level_bank_is_the_rounded_clipped_normal_bank_split_in_two():
+    from harvest_bt.scene.noise import _bank
+
+    sigma = 100.0  # large enough that some levels clip at +-255
+    plus, minus = _bank("levels", 5000, sigma)
+    normal = np.random.default_rng(1).standard_normal(10000, dtype=np.float32)
+    levels = np.clip(np.round(normal * np.float32(sigma)), -255, 255).astype(np.int16)
+    assert np.array_equal(plus, np.maximum(levels, 0).astype(np.uint8))
+    assert np.array_equal(minus, np.maximum(-levels, 0).astype(np.uint8))
+    assert plus.dtype == minus.dtype == np.uint8 and int(plus.max()) == 255

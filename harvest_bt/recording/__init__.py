@@ -24,8 +24,9 @@ Open one recorder per run and hand it to every part (tree nodes get it in ``setu
     rec.close()        # with serve_web: keeps serving until Ctrl-C (close(serve_for_s=0) not)
 
 Per-step rows (body poses, node statuses, scalars) are buffered and sent as columns
-at least once a second of wall time (``rec.flush()`` sends them now), which keeps the
-cost per control step to a few microseconds and the files small.
+at least once a second of wall time with a live viewer, every ten seconds to a file
+only (``flush_period_s``; ``rec.flush()`` sends them now; ``close`` sends the rest),
+which keeps the cost per control step to a few microseconds and the files small.
 
 Trees ticked without a ``BehaviourTree`` can call ``rec.log_tree_status(root, tick)``
 after each tick instead of the handler. ``with Recorder.create(...) as rec:`` closes it.

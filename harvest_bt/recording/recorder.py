@@ -402,8 +402,8 @@ class Recorder(BaseRecorder):
     ) -> None:
         """Log a point marker ``world/markers/<name>`` with a label shown in 3D.
 
-        ``buffered``: kept with the per-step rows and sent with them (within a second
-        of wall time, or at :meth:`flush`), for a marker logged every few ticks (one
+        ``buffered``: kept with the per-step rows and sent with them (within the flush
+        period, or at :meth:`flush`), for a marker logged every few ticks (one
         ``Points3D`` logged at once costs ~0.4 ms).
         """
         path = ep.marker_path(name)
@@ -565,7 +565,7 @@ class Recorder(BaseRecorder):
     def log_scalar(self, name: str, value: float | Sequence[float]) -> None:
         """Log ``value`` (a number or one number per series) under ``metrics/<name>``.
 
-        Buffered like poses: sent within a second of wall time, or at :meth:`flush`.
+        Buffered like poses: sent within the flush period, or at :meth:`flush`.
         """
         path = ep.metric_path(name)
         if type(value) is float:  # the common case: one number, nothing to convert
