@@ -190,6 +190,9 @@ def _columns(s: _Series) -> Any:
             quaternion=np.asarray([v[1] for v in s.values], dtype=np.float32),
         )
     if s.kind == "scalar":
+        if all(type(v) is float for v in s.values):  # one number per row (most series)
+            flat = np.asarray(s.values, dtype=np.float64)
+            return rr.Scalars.columns(scalars=flat).partition([1] * len(flat))
         rows = [np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in s.values]
         flat = np.concatenate(rows) if rows else np.zeros(0)
         return rr.Scalars.columns(scalars=flat).partition([len(r) for r in rows])
