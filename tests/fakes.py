@@ -245,6 +245,10 @@ class FakeExecutor:
             if outcome == "ok":
                 self.world.rail = p["rail"]
                 job.status = "succeeded"
+            elif outcome == "short":  # stopped 1 cm short of the goal (leaves in the way)
+                start = self.world.rail
+                self.world.rail = p["rail"] - 0.01 * (1 if p["rail"] > start else -1)
+                job.status, job.reason = "failed", "timeout"
             else:
                 job.status, job.reason = "failed", outcome
             job.held = self.held.get(arm)

@@ -345,6 +345,21 @@ def test_base_move_for_the_bin_is_tried_again_after_the_cutter_went_home():
     assert world.trusses[0].state == "binned"
 
 
+def test_base_move_for_the_bin_that_stops_short_places_from_there():
+    # the bin still inside the cutter's box (PLACE_MARGIN_M): no home with the truss
+    rt, world, ex, per = fake_runtime([[]], script={"move_base": ["ok", "short"]})
+    assert rt.run(max_sim_time=60)
+    assert outcome().outcome == "harvested"
+    steps = [
+        (p["node"], p["json"]["action"], p["reason"])
+        for p in rt.channel.report()
+        if p["json"]["arm"] == "left"
+    ]
+    i = steps.index(("PositionBase[place]", "move_base", "timeout"))
+    assert steps[i + 1][:2] == ("Place", "place") and steps[i + 1][2] == "ok"
+    assert world.trusses[0].state == "binned"
+
+
 def test_truss_dropped():
     rt, world, ex, per = fake_runtime([[]], script={"cut_and_grip": ["dropped"]})
     assert rt.run(max_sim_time=60)

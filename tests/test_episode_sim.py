@@ -121,7 +121,7 @@ def test_demo_scene_easy_truss_reaches_the_bin_after_a_base_move():
     # and is cut backhand at rail -0.42 m, where the bin is out of the left arm's box;
     # the cutter carries the truss back out of the stems (where the swept base path
     # collided) and the base moves (measured: the backhand posture's forearm meets the
-    # next plant's truss on the way, so the arm goes home and the base moves again)
+    # next plant's truss on the way and the base stops short, the bin still in reach)
     world, res, sent = _run("mixed", 0, max_sim=30.0)
     rows = {row.id: row for row in res.report.trusses}
     assert rows["plant0/truss0"].outcome == "harvested", rows["plant0/truss0"]
@@ -129,11 +129,14 @@ def test_demo_scene_easy_truss_reaches_the_bin_after_a_base_move():
     prims = res.report.to_json()["primitives"]
     place = [p for p in prims if p["node"] == "PositionBase[place]"]
     steps = [(p["json"]["action"], p["status"]) for p in place]
-    # a straight back-off first, then home if it or the base move fails
+    # a straight back-off first, then home if it fails; a base move that stops short
+    # with the bin still in the arm's box leaves the place to be made from there
     assert steps[0][0] == "move" and steps[-2:] in (
         [("move", "succeeded"), ("move_base", "succeeded")],
+        [("move", "succeeded"), ("move_base", "failed")],
         [("home", "succeeded"), ("move_base", "succeeded")],
     ), steps
+    assert ("home", "succeeded") not in steps or steps[-1] == ("move_base", "succeeded")
     assert not res.report.to_json()["refused"]
 
 

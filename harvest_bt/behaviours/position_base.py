@@ -219,6 +219,17 @@ class PositionBase(PerceivingNode):
             return [home]
         return [{"arm": self.arm, "action": "move", "target": back, "speed": self.speed}, home]
 
+    def _place_within_reach(self) -> bool:
+        """Whether the place lies inside the arm's box from where the base stands now.
+
+        The rail the base was sent to keeps the place :data:`PLACE_MARGIN_M` inside the
+        box; a base that stopped short by less than that still has it inside.
+        """
+        rail_now = getattr(self.service("channel").executor, "rail_position", None)
+        if not callable(rail_now):
+            return False
+        return abs(float(rail_now()) - self._rail_goal) < PLACE_MARGIN_M
+
     def _home_then_retry(self) -> bool:
         """After a failed base move for ``place``: send the arm home, then the base again.
 
@@ -344,6 +355,16 @@ class PositionBase(PerceivingNode):
             if callable(rail_now):
                 self.bb.rail_position = float(rail_now())
             detail = getattr(result, "detail", "") or ""
+            if self.goal == "place" and not self._homed_for_base and self._place_within_reach():
+                # Stopped short (the held truss against leaves or a stem) but with the
+                # place still in the arm's box: place from here. A home with the truss
+                # held turns the tool and the truss with it, and released over the bin
+                # a truss lying across came to rest on its rim (hard 26, 45, 66, 71).
+                self.feedback_message = (
+                    f"base {result.reason} short of rail {self._rail_goal:+.3f} m, "
+                    f"the {self.place} within reach: placing from here"
+                )
+                return common.Status.SUCCESS
             if self.goal == "place" and self._home_then_retry():
                 self.feedback_message = f"base {result.reason}: {self.arm} arm home, then again"
                 return common.Status.RUNNING
