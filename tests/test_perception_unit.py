@@ -417,3 +417,27 @@ def test_stem_off_the_fruit_line_gives_way_to_the_one_on_it(monkeypatch):
     assert p._stem_on_fruit_line(obs, centre, axis, list(own)) is None  # on the line
     off = ColorPerceiver(ColorConfig(stem_line_veto_m=0.0))
     assert off._stem_on_fruit_line(obs, centre, axis, list(other)) is None
+
+
+def test_fruit_line_height_follows_the_truss_back_to_its_stem():
+    # A truss sampled on a stem: its fruit line, followed back up to a peduncle's
+    # length from the stem, is near the rachis start (fruit hang a radius and more
+    # below it), and the nominal rise from there lands near the true cut point's
+    # height, whatever the fruit box's top says.
+    from harvest_bt.perception.color import _line_height
+    from harvest_bt.perception.truss_groups import fruit_axis
+
+    c = ColorConfig()
+    errs = []
+    for seed in range(20):
+        g = sample_truss(np.random.default_rng(seed), (0.55, 0.0), 1.3, "ripe")
+        pts = np.asarray(g.fruit_centres)
+        axis = fruit_axis(pts)
+        if axis is None:
+            continue
+        z = _line_height(pts.mean(0), axis, np.array([0.55, 0.0]), c.fruit_line_rho_m)
+        errs.append(abs(z + c.fruit_line_rise_m - float(g.cut_point[2])))
+    assert len(errs) >= 15 and float(np.median(errs)) < 0.01 and max(errs) < 0.03
+    # A line that never comes that near the stem: its point nearest the stem.
+    axis = (0.0, 1.0, 0.0)
+    assert _line_height(np.array([0.3, 0.0, 1.0]), axis, np.array([0.55, 0.0]), 0.075) == 1.0

@@ -205,6 +205,36 @@ def _line_fit(
     return q, ctr, sv, d, float(-d[2] / np.sqrt(max(n2, 1e-9)))
 
 
+def _line_height(
+    centre: NDArray[np.float64],
+    axis: tuple[float, float, float],
+    stem: NDArray[np.float64],
+    rho: float,
+) -> float:
+    """Height [m] of a truss's fruit line where it comes within ``rho`` of its stem.
+
+    The line through ``centre`` along ``axis`` (downwards), followed upwards to the
+    point ``rho`` from the stem's axis horizontally (the nearest point when it never
+    comes that close).
+    """
+    c = np.asarray(centre, float)
+    d = -np.asarray(axis, float)
+    rel = c[:2] - np.asarray(stem, float)
+    a = float(d[:2] @ d[:2])
+    b = 2.0 * float(rel @ d[:2])
+    k = float(rel @ rel) - rho * rho
+    disc = b * b - 4.0 * a * k
+    if a < 1e-9:
+        return float(c[2])
+    if disc < 0:
+        t = -b / (2.0 * a)
+    else:
+        t = (-b - float(np.sqrt(disc))) / (2.0 * a)
+        if t < 0:
+            t = (-b + float(np.sqrt(disc))) / (2.0 * a)
+    return float(c[2] + max(0.0, t) * d[2])
+
+
 class ColorPerceiver:
     """The default perceiver: colour and depth heuristics on the RGB-D frame.
 
@@ -1100,7 +1130,13 @@ class ColorPerceiver:
                 # strand (trusses crossing). A nominal peduncle from the own stem.
                 ev["off_fruit_line"] = {"source": source, "stem_axis_xy": ev["stem_axis_xy"]}
                 fruit = obs.pixel_to_world(g.centroid[0], g.centroid[1], g.depth + c.fruit_radius_m)
-                z, ev["truss_top"] = self._hang_height(obs, roi, g, fruit)
+                # The box's top may be the neighbour's (its fruit in the box): the
+                # height from the own fruit line, followed back towards the stem, near
+                # the truss's position from find_trusses (its own fruit's centroid).
+                z = _line_height(centre, fruit_axis, own, c.fruit_line_rho_m)
+                lo, hi = c.fruit_line_hang_m
+                z = float(np.clip(z + c.fruit_line_rise_m, centre[2] + lo, centre[2] + hi))
+                ev["truss_top"] = "fruit_line"
                 p, d = stem_prior(c, own, fruit, z)
                 axis = tuple(float(x) for x in d)
                 source = "stem_prior"

@@ -109,6 +109,15 @@ class ColorConfig:
             truss's own, and a nominal peduncle from it the answer (``stem_prior``)
             in [m]; 0 turns it off.
         stem_line_match_m: See ``stem_line_veto_m`` [m].
+        fruit_line_rho_m: That nominal peduncle's height: the truss's fruit line where
+            it comes this near the own stem's axis (horizontally; the rachis starts
+            about a peduncle out) [m] ...
+        fruit_line_rise_m: ... plus this (fruit hang a radius and more below the
+            rachis, the peduncle rises to the stem) [m], kept within
+            ``fruit_line_hang_m`` (low, high) above the truss's position
+            (find_trusses' fruit centroid) [m]; the box's top, which the other rules
+            use, may be the neighbour's there.
+        fruit_line_hang_m: See ``fruit_line_rise_m`` [m].
         kink_clean_rms_m: A peduncle bend fitted this cleanly (hinge fit RMS) stands
             whatever the fruit line says [m].
         recall_reach_m: A cut point answered on an earlier frame for a truss found
@@ -201,6 +210,9 @@ class ColorConfig:
     recall_reach_m: float = 0.04
     stem_line_veto_m: float = 0.10
     stem_line_match_m: float = 0.08
+    fruit_line_rho_m: float = 0.075
+    fruit_line_rise_m: float = 0.04
+    fruit_line_hang_m: tuple[float, float] = (0.07, 0.20)
     kink_clean_rms_m: float = 0.003
     rachis_split_m: float = 0.06
     rachis_one_line_m: float = 0.035
