@@ -34,7 +34,7 @@ Measured (colour perceiver, seeds 0-49 per class; README "Perception" has the re
 one plant F1 1.00, cut 2D RMSE 1.49 / 3.08 / 1.46 px and 3D 2.22 / 3.46 / 2.11 mm
 (easy / moderate / hard), leaf points on the occluder 99 %, every answer type within
 5 ms CPU on average; rows of 3 (``--plants 3``) F1 0.99, 11.4 / 23.9 / 19.0 px,
-5.1 / 10.5 / 6.2 mm, 94.5 %, find_trusses 5.9 ms CPU mean: a few trusses far off
+5.1 / 10.5 / 6.2 mm, 94.5 %, find_trusses 5.9-7.1 ms CPU mean: a few trusses far off
 where a neighbour plant's truss hangs into the truss's own (``--worst 10`` lists them).
 """
 
