@@ -322,6 +322,33 @@ def test_tree_statuses_in_the_log_match_the_tree_at_every_tick(tmp_path):
     assert len(edges) == len(snap.keys) - 1
 
 
+def test_snapshot_matches_only_the_same_shape():
+    """A child added, removed, reordered or moved to another parent is a new shape."""
+
+    def tree():
+        a, b, c = (py_trees.behaviours.Success(n) for n in "abc")
+        left = py_trees.composites.Sequence("left", memory=False, children=[a, b])
+        right = py_trees.composites.Sequence("right", memory=False, children=[c])
+        root = py_trees.composites.Selector("root", memory=False, children=[left, right])
+        return root, left, right, (a, b, c)
+
+    root, left, right, (a, b, c) = tree()
+    snap = TreeSnapshot.of(root)
+    assert snap.matches(root)
+    assert not snap.matches(tree()[0])  # another tree of the same names
+    left.remove_child(b)
+    right.insert_child(b, 0)  # the same nodes in the same pre-order, b under another parent
+    assert not snap.matches(root)
+    right.remove_child(b)
+    left.add_child(b)
+    assert snap.matches(root)
+    left.children.reverse()
+    assert not snap.matches(root)
+    left.children.reverse()
+    left.add_child(py_trees.behaviours.Success("d"))
+    assert not snap.matches(root)
+
+
 def test_tidy_layout_has_no_overlaps_and_parents_above_children():
     snap = TreeSnapshot.of(_scripted_tree())
     pos = dict(zip(snap.keys, snap.positions, strict=True))

@@ -53,7 +53,10 @@ class TreeSnapshot:
     positions: tuple[tuple[float, float], ...]
     edges: tuple[tuple[str, str], ...]
     nodes: tuple[py_trees.behaviour.Behaviour, ...] = field(default=(), compare=False, repr=False)
-    _children: tuple[tuple[int, ...], ...] = field(default=(), compare=False, repr=False)
+    # The shape as two flat lists (see ``matches``): children per node, in pre-order,
+    # and every node's children's ``id``, concatenated.
+    _counts: list[int] = field(default_factory=list, compare=False, repr=False)
+    _child_ids: list[int] = field(default_factory=list, compare=False, repr=False)
 
     @classmethod
     def of(cls, root: py_trees.behaviour.Behaviour) -> TreeSnapshot:
@@ -97,7 +100,8 @@ class TreeSnapshot:
             positions=tuple((xs[node.id] * X_SPACING, depth * Y_SPACING) for node, depth in order),
             edges=edges,
             nodes=tuple(node for node, _ in order),
-            _children=tuple(tuple(id(c) for c in node.children) for node, _ in order),
+            _counts=[len(node.children) for node, _ in order],
+            _child_ids=[id(c) for node, _ in order for c in node.children],
         )
 
     def statuses(self, root: py_trees.behaviour.Behaviour) -> list[py_trees.common.Status]:
@@ -108,14 +112,14 @@ class TreeSnapshot:
         return [node.status for node in self.nodes]
 
     def matches(self, root: py_trees.behaviour.Behaviour) -> bool:
-        """Whether ``root`` still has this shape (same nodes in the same order)."""
+        """Whether ``root`` still has this shape (same nodes in the same order).
+
+        Every node keeps its number of children and each child in its place: two flat
+        list comparisons (the recorder asks every tick; a loop per node cost ~60 us).
+        """
         if not self.nodes or root is not self.nodes[0]:
             return False
-        for node, children in zip(self.nodes, self._children, strict=True):
-            kids = node.children
-            if len(kids) != len(children):
-                return False
-            for child, cid in zip(kids, children, strict=True):
-                if id(child) != cid:
-                    return False
-        return True
+        nodes = self.nodes
+        return [len(n.children) for n in nodes] == self._counts and [
+            id(c) for n in nodes for c in n.children
+        ] == self._child_ids
