@@ -120,8 +120,26 @@ def test_arms_gravity_compensated_and_track(arm: str) -> None:
         mujoco.mj_step(model, data)
     for j in ARM_JOINTS:
         name = f"{arm}/{j}"
-        assert model.body_gravcomp[model.jnt_bodyid[model.joint(name).id]] == 1.0
         assert abs(data.joint(name).qpos[0] - data.ctrl[model.actuator(name).id]) < 2e-3
+    # Gravity compensation cancels gravity on every robot joint in any pose, also with
+    # the bodies that turn only about vertical axes (torso, head, mounts, shoulder
+    # links) uncompensated: gravity gives those joints no torque.
+    robot_dofs = [
+        model.jnt_dofadr[j]
+        for j in range(model.njnt)
+        if model.joint(j).name.startswith(("left/", "right/", "base/", "torso/"))
+    ]
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        data.qpos[:] = model.qpos0
+        for j in range(model.njnt):
+            if model.joint(j).name.startswith(("left/", "right/", "torso/")):
+                lo, hi = model.jnt_range[j]
+                data.qpos[model.jnt_qposadr[j]] = rng.uniform(lo, hi)
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(model, data)
+        residual = data.qfrc_bias[robot_dofs] - data.qfrc_gravcomp[robot_dofs]
+        assert np.abs(residual).max() < 1e-9
 
 
 def test_tools_actuate_over_their_range() -> None:

@@ -6,7 +6,8 @@
   procedural plants (plant.py) to it.
 
   Contacts: contype/conaffinity bit 1 = robot and rigid greenhouse parts, bit 2 = plant
-  parts. Plant parts collide with the robot, the floor and the bin, not with each other.
+  parts. Plant parts collide with the robot, the floor and the bin, not with each other;
+  the robot does not collide with the floor (it cannot reach it, see the floor geom).
   bin: open box, inner floor at z = 0.52, rim at z = 0.70, centre (0.35, 0.50), on the left arm's side (it delivers).
 -->
 <mujoco model="greenhouse">
@@ -46,7 +47,13 @@
   <worldbody>
     <light name="sun" pos="0.3 0 3.5" dir="0 0 -1" directional="true" diffuse="0.55 0.55 0.55"
       specular="0.05 0.05 0.05" castshadow="false"/>
-    <geom name="floor" class="greenhouse" type="plane" size="0 0 0.05" material="ground"/>
+    <!-- The floor collides with plant parts (contype 2: a dropped truss lands on it) and
+         not with the robot (bit 1): no robot geom can reach it (the shoulder pivots
+         stay at z = 1.15; the farthest point, an open fingertip, is at most 1.135 m from
+         them), and an infinite plane is a broad-phase candidate of every robot body in
+         every step (~5 % of mj_step on the robot scene, callgrind). -->
+    <geom name="floor" class="greenhouse" type="plane" size="0 0 0.05" material="ground"
+      contype="0" conaffinity="2"/>
     <body name="rail" childclass="greenhouse">
       <geom name="rail" class="greenhouse_visual" type="cylinder" size="0.025 3"
         pos="0 -0.2 0.025" quat="1 1 0 0" material="rail"/>

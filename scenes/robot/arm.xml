@@ -31,10 +31,12 @@
   </default>
 
   <worldbody>
-    <body name="mount" childclass="arm" gravcomp="1">
+    <!-- gravcomp from the upper arm on: the mount and the shoulder link only turn about
+         vertical axes (pan, waist), which gravity gives exactly zero torque. -->
+    <body name="mount" childclass="arm">
       <inertial mass="1.0" pos="0 0 0.03" diaginertia="0.003 0.003 0.003"/>
       <geom class="visual" type="cylinder" size="0.065 0.03" pos="0 0 0.03" rgba="0.2 0.2 0.22 1"/>
-      <body name="shoulder_link" pos="0 0 0.1" gravcomp="1">
+      <body name="shoulder_link" pos="0 0 0.1">
         <inertial mass="3.7" pos="0 0 0" diaginertia="0.0103 0.0103 0.0067"/>
         <joint name="shoulder_pan" axis="0 0 1" range="-3.14159 3.14159"/>
         <geom class="visual" type="cylinder" size="0.06 0.06" pos="0 0 -0.02"/>

@@ -35,7 +35,10 @@
         rgba="0.1 0.1 0.1 1"/>
       <geom class="visual" type="cylinder" size="0.07 0.03" pos="0 0.2 0.07" quat="1 1 0 0"
         rgba="0.1 0.1 0.1 1"/>
-      <body name="torso" pos="0 0 0.2" gravcomp="1">
+      <!-- No gravcomp on the torso and head: gravity acts along the waist axis (z) and
+           across the rail (y), so compensating it adds exactly zero force to either
+           joint; each compensated body costs mj_step ~0.4 %. -->
+      <body name="torso" pos="0 0 0.2">
         <joint name="torso/waist" axis="0 0 1" range="-1.57 1.57" armature="1" damping="20"/>
         <inertial mass="20" pos="0 0 0.6" diaginertia="2 2 0.2"/>
         <geom class="visual" type="cylinder" size="0.09 0.4" pos="0 0 0.4"/>
@@ -45,7 +48,7 @@
         <geom class="visual" type="box" size="0.06 0.26 0.03" pos="0 0 0.82"/>
         <site name="right_mount" pos="0 -0.22 0.85" size="0.01" group="4"/>
         <site name="left_mount" pos="0 0.22 0.85" size="0.01" group="4"/>
-        <body name="head" pos="0 0 1.36" gravcomp="1">
+        <body name="head" pos="0 0 1.36">
           <inertial mass="1.5" pos="0 0 0.05" diaginertia="0.01 0.01 0.01"/>
           <geom class="visual" type="cylinder" size="0.03 0.05" pos="0 0 0.0"/>
           <geom class="visual" type="box" size="0.04 0.09 0.04" pos="0.0 0 0.07"

@@ -78,7 +78,7 @@
       <geom class="collision" size="0.22 0.3 0.05" pos="0 0 0.13" type="box"/>
       <geom class="visual" size="0.07 0.03" pos="0 -0.2 0.07" quat="0.707107 0.707107 0 0" type="cylinder" rgba="0.1 0.1 0.1 1"/>
       <geom class="visual" size="0.07 0.03" pos="0 0.2 0.07" quat="0.707107 0.707107 0 0" type="cylinder" rgba="0.1 0.1 0.1 1"/>
-      <body name="torso" pos="0 0 0.2" gravcomp="1">
+      <body name="torso" pos="0 0 0.2">
         <inertial pos="0 0 0.6" mass="20" diaginertia="2 2 0.2"/>
         <joint name="torso/waist" range="-1.57 1.57" armature="1" damping="20"/>
         <geom class="visual" size="0.09 0.4" pos="0 0 0.4" type="cylinder"/>
@@ -88,17 +88,17 @@
         <geom class="visual" size="0.06 0.26 0.03" pos="0 0 0.82" type="box"/>
         <site name="right_mount" size="0.01" pos="0 -0.22 0.85" group="4"/>
         <site name="left_mount" size="0.01" pos="0 0.22 0.85" group="4"/>
-        <body name="head" pos="0 0 1.36" gravcomp="1">
+        <body name="head" pos="0 0 1.36">
           <inertial pos="0 0 0.05" mass="1.5" diaginertia="0.01 0.01 0.01"/>
           <geom class="visual" size="0.03 0.05" type="cylinder"/>
           <geom class="visual" size="0.04 0.09 0.04" pos="0 0 0.07" type="box" rgba="0.15 0.15 0.17 1"/>
           <camera name="head/rgbd" quat="0.650428 0.277386 -0.277386 -0.650428" resolution="640 480" pos="0.06 0 0.06" fovy="54.5"/>
         </body>
         <frame pos="0 0.22 0.85">
-          <body name="left/mount" childclass="left/arm" gravcomp="1">
+          <body name="left/mount" childclass="left/arm">
             <inertial pos="0 0 0.03" mass="1" diaginertia="0.003 0.003 0.003"/>
             <geom class="left/visual" size="0.065 0.03" pos="0 0 0.03" type="cylinder" rgba="0.2 0.2 0.22 1"/>
-            <body name="left/shoulder_link" pos="0 0 0.1" gravcomp="1">
+            <body name="left/shoulder_link" pos="0 0 0.1">
               <inertial pos="0 0 0" mass="3.7" diaginertia="0.0103 0.0103 0.0067"/>
               <joint name="left/shoulder_pan" range="-3.14159 3.14159"/>
               <geom class="left/visual" size="0.06 0.06" pos="0 0 -0.02" type="cylinder"/>
@@ -173,10 +173,10 @@
           </body>
         </frame>
         <frame pos="0 -0.22 0.85">
-          <body name="right/mount" childclass="right/arm" gravcomp="1">
+          <body name="right/mount" childclass="right/arm">
             <inertial pos="0 0 0.03" mass="1" diaginertia="0.003 0.003 0.003"/>
             <geom class="right/visual" size="0.065 0.03" pos="0 0 0.03" type="cylinder" rgba="0.2 0.2 0.22 1"/>
-            <body name="right/shoulder_link" pos="0 0 0.1" gravcomp="1">
+            <body name="right/shoulder_link" pos="0 0 0.1">
               <inertial pos="0 0 0" mass="3.7" diaginertia="0.0103 0.0103 0.0067"/>
               <joint name="right/shoulder_pan" range="-3.14159 3.14159"/>
               <geom class="right/visual" size="0.06 0.06" pos="0 0 -0.02" type="cylinder"/>
