@@ -13,7 +13,7 @@ does not ask Q2 through the hand: it turns the held leaf further about its hinge
 (hand up and out of the line of sight) while there is room, else it lets go, sends the
 hand home and asks Q2 on the frame it then sees.
 
-Shortcuts measured on colour hard seeds (``docs/integration_notes.md`` section 13): a
+Shortcuts measured on colour hard seeds (``docs/integration_notes.md`` section 14): a
 lift that stops within :data:`LIFT_SHORT_OK_M` of its target with the leaf held is taken
 as done (the attempt looks again); Q2 on the held leaf after such a lift, or after the
 full :data:`MAX_LIFT_RAD`, ends the leaf loop with the leaf held up
