@@ -15,10 +15,14 @@
 
   <default>
     <default class="arm">
-      <joint armature="0.1" damping="1" frictionloss="0.2"/>
+      <!-- No frictionloss (it was 0.2 N m, wrists 0.05): against position servos of
+           kp 2000-20000 N m/rad it moved a held joint by < 3e-5 rad, and its 18 friction
+           rows (every arm and tool joint) were most of the constraint solver's work:
+           mj_step -22 % instructions on the robot scene without them. -->
+      <joint armature="0.1" damping="1"/>
       <position kp="20000" dampratio="1" forcerange="-150 150"/>
       <default class="wrist">
-        <joint armature="0.02" damping="0.2" frictionloss="0.05"/>
+        <joint armature="0.02" damping="0.2"/>
         <position kp="2000" dampratio="1" forcerange="-28 28"/>
       </default>
       <default class="visual">

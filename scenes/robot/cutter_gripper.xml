@@ -23,7 +23,7 @@
 
   <default>
     <default class="cutter">
-      <joint type="slide" armature="0.01" damping="2" frictionloss="0.05"/>
+      <joint type="slide" armature="0.01" damping="2"/>
       <default class="cutter_visual">
         <geom contype="0" conaffinity="0" group="2" density="0" rgba="0.25 0.25 0.28 1"/>
       </default>

@@ -19,7 +19,7 @@
 
   <default>
     <default class="hand">
-      <joint type="slide" armature="0.01" damping="2" frictionloss="0.05" range="0 0.04"/>
+      <joint type="slide" armature="0.01" damping="2" range="0 0.04"/>
       <default class="hand_visual">
         <geom contype="0" conaffinity="0" group="2" density="0" rgba="0.25 0.25 0.28 1"/>
       </default>

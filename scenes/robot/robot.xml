@@ -16,10 +16,10 @@
     </default>
     <default class="left/main">
       <default class="left/arm">
-        <joint armature="0.1" damping="1" frictionloss="0.2"/>
+        <joint armature="0.1" damping="1"/>
         <general forcerange="-150 150" input="pos" biastype="affine" gainprm="20000" biasprm="0 -20000 1"/>
         <default class="left/wrist">
-          <joint armature="0.02" damping="0.2" frictionloss="0.05"/>
+          <joint armature="0.02" damping="0.2"/>
           <general forcerange="-28 28" gainprm="2000" biasprm="0 -2000"/>
         </default>
         <default class="left/visual">
@@ -32,7 +32,7 @@
     </default>
     <default class="left/cutter_gripper_main">
       <default class="left/cutter">
-        <joint type="slide" armature="0.01" damping="2" frictionloss="0.05"/>
+        <joint type="slide" armature="0.01" damping="2"/>
         <default class="left/cutter_visual">
           <geom contype="0" conaffinity="0" group="2" rgba="0.25 0.25 0.28 1" density="0"/>
         </default>
@@ -43,10 +43,10 @@
     </default>
     <default class="right/main">
       <default class="right/arm">
-        <joint armature="0.1" damping="1" frictionloss="0.2"/>
+        <joint armature="0.1" damping="1"/>
         <general forcerange="-150 150" input="pos" biastype="affine" gainprm="20000" biasprm="0 -20000 1"/>
         <default class="right/wrist">
-          <joint armature="0.02" damping="0.2" frictionloss="0.05"/>
+          <joint armature="0.02" damping="0.2"/>
           <general forcerange="-28 28" gainprm="2000" biasprm="0 -2000"/>
         </default>
         <default class="right/visual">
@@ -59,7 +59,7 @@
     </default>
     <default class="right/hand_main">
       <default class="right/hand">
-        <joint type="slide" range="0 0.04" armature="0.01" damping="2" frictionloss="0.05"/>
+        <joint type="slide" range="0 0.04" armature="0.01" damping="2"/>
         <default class="right/hand_visual">
           <geom contype="0" conaffinity="0" group="2" rgba="0.25 0.25 0.28 1" density="0"/>
         </default>
