@@ -147,7 +147,8 @@ def test_collision_limit_keeps_the_pairs_mink_would_drop():
     bin_pairs = [p for p in names if "bin" in p]
     assert {"left/cutter", "right/hand"} <= {n for p in bin_pairs for n in p}, bin_pairs
     # Within one arm only the right hand against its own shoulder, upper arm and
-    # forearm (tool_self); never an arm's mount/shoulder against the torso it sits on.
+    # forearm (tool_self) and the left cutter against its own forearm (cutter_self);
+    # never an arm's mount/shoulder against the torso it sits on.
     tools = ("hand", "finger", "cutter", "blade", "claw")
     own = {"shoulder_link", "upper_arm_link", "forearm_link"}
     self_pairs = set()
@@ -158,8 +159,15 @@ def test_collision_limit_keeps_the_pairs_mink_would_drop():
             assert parts[0].startswith(tools) and parts[1] in own, (ba, bb)
             self_pairs.add((ba, bb))
         assert not ({ba, bb} & {"left/shoulder_link", "right/shoulder_link"} and "torso" in ba + bb)
-    assert len(ex.ik.pair_groups["tool_self"]) == len(self_pairs) > 0
+    groups = ex.ik.pair_groups
+    assert len(groups["tool_self"]) + len(groups["cutter_self"]) == len(self_pairs) > 0
     assert "right/forearm_link" in {n for p in self_pairs for n in p}
+    cutter = {
+        tuple(sorted(model.body(model.geom_bodyid[g]).name for g in p))
+        for p in groups["cutter_self"]
+    }
+    assert cutter and all(p[1] == "left/forearm_link" for p in cutter), cutter
+    assert ("left/cutter", "left/forearm_link") in cutter
 
 
 def test_fast_ik_matches_mink_solve_ik():

@@ -1,4 +1,4 @@
-"""Joint-speed watch over whole episodes: every arm joint, every control period.
+"""Joint- and tool-speed watch over whole episodes: every arm joint and tool site, every period.
 
 :class:`JointSpeedWatch` wraps an executor (the real one, or a
 :class:`~harvest_bt.faults.executor.FaultyExecutor`) and after each ``step()``
@@ -7,6 +7,13 @@ joint's speed limit times the control period. A ratio above ``margin`` (1.15 by
 default, the measured-joint margin of the executor's own tests) is a
 :class:`Violation`: it records the time, the joint, the primitive each arm ran, and
 the bodies the arms touched in the periods just before (what pushed the joint).
+
+It also measures each arm's tool site (``{arm}/tcp``): its displacement over the
+period divided by the period, in the world and relative to the robot's base (the rail
+carries the base; the arms hold still while it moves). A speed above the arm's tool
+speed cap (``max_tool_speed_m_s``, 1 m/s) in the base frame is a :class:`ToolViolation`,
+with the speeds of the reach's reference and of the commanded joints' tool over the
+same period (what the IK asked for, against what the servos did).
 
 Run it as a script to measure episodes (a repro of every violation it finds)::
 
@@ -52,7 +59,8 @@ class Violation:
             period [rad] (what the position servo pulled the joint towards).
         primitives: ``arm action`` of every primitive running in the period.
         contacts: Bodies in contact with an arm over the last periods, as
-            ``arm part <-> other body`` strings, most frequent first.
+            ``arm part <-> other body`` strings, most frequent first (a tool against
+            its own arm's links included, e.g. ``left/forearm_link <-> left/cutter``).
         leaf_hinges: Leaf hinges at (within 0.02 rad of) their range, ``name=q``.
     """
 
@@ -77,6 +85,47 @@ class Violation:
         )
 
 
+@dataclass(frozen=True)
+class ToolViolation:
+    """One tool site moving faster than its arm's tool speed cap over one period.
+
+    Attributes:
+        sim_time: Simulated time at the end of the period [s].
+        arm: ``left`` or ``right``.
+        speed: Measured tool-site speed relative to the robot's base [m/s].
+        commanded: Speed of the commanded joints' tool site [m/s].
+        reference: Speed of the running reach's reference (its plan) [m/s]; NaN
+            when the arm follows no Cartesian plan (a joint path, a stop).
+        primitives: ``arm action`` of every primitive running in the period.
+        contacts: Bodies in contact with an arm over the last periods.
+    """
+
+    sim_time: float
+    arm: str
+    speed: float
+    commanded: float
+    reference: float
+    primitives: tuple[str, ...]
+    contacts: tuple[str, ...]
+
+    def line(self) -> str:
+        """One-line description."""
+        return (
+            f"t={self.sim_time:.2f} s {self.arm} tool {self.speed:.3f} m/s (commanded "
+            f"{self.commanded:.3f}, reference {self.reference:.3f}) during "
+            f"{list(self.primitives)}; contacts {list(self.contacts)}"
+        )
+
+
+#: Body names (after the arm prefix) of the tools' parts.
+_TOOL_PARTS = ("hand", "finger", "cutter", "blade", "claw")
+
+
+def _is_tool(body: str) -> bool:
+    """Whether an arm body (``left/claw_a_link``) is a part of its tool."""
+    return body.partition("/")[2].startswith(_TOOL_PARTS)
+
+
 def _name(model: mujoco.MjModel, obj: Any, i: int) -> str:
     return mujoco.mj_id2name(model, obj, i) or f"#{i}"
 
@@ -89,6 +138,9 @@ class JointSpeedWatch:
         margin: Ratio to the speed limit above which a step is a violation [1].
 
     Attributes:
+        tool_worst: Per arm, the largest tool-site speed relative to the base [m/s].
+        tool_worst_world: Per arm, the largest tool-site speed in the world [m/s].
+        tool_violations: Every :class:`ToolViolation`, in order.
         history: Per period ``(sim_time [s], running primitives, body the right hand
             holds or None)``.
         violations: Every :class:`Violation`, in order.
@@ -132,6 +184,15 @@ class JointSpeedWatch:
             and "leaf" in _name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)
         ]
         self.last = self.data.qpos[self.qadr].copy()
+        self._sites = {a: int(real.ik.arms[a].site) for a in ARMS}
+        self._base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "base")
+        self.tool_cap = {a: float(real.profile.arm(a).max_tool_speed_m_s) for a in ARMS}
+        self._tool_last = self._tool_positions()
+        self._cmd_last = {a: real.commanded_tool_pose(a)[0] for a in ARMS}
+        self._ref_last: dict[str, tuple[Any, np.ndarray] | None] = dict.fromkeys(ARMS)
+        self.tool_worst = dict.fromkeys(ARMS, 0.0)
+        self.tool_worst_world = dict.fromkeys(ARMS, 0.0)
+        self.tool_violations: list[ToolViolation] = []
         self.worst_ratio = np.zeros(len(self.qadr))
         self.violations: list[Violation] = []
         self.periods = 0
@@ -174,8 +235,8 @@ class JointSpeedWatch:
                 g1, g2 = g2, g1
             b1 = _name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g1]))
             b2 = _name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g2]))
-            if b1.split("/")[0] == b2.split("/")[0] and a2:
-                continue  # within one arm (finger pads on each other)
+            if b1.split("/")[0] == b2.split("/")[0] and a2 and _is_tool(b1) and _is_tool(b2):
+                continue  # within one tool (finger pads on each other)
             found.add(f"{b1} <-> {b2}")
         return frozenset(found)
 
@@ -188,6 +249,56 @@ class JointSpeedWatch:
             if q < lo + 0.02 or q > hi - 0.02:
                 out.append(f"{_name(m, mujoco.mjtObj.mjOBJ_JOINT, j)}={q:+.2f}")
         return tuple(out)
+
+    def _tool_positions(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per arm, the tool site in the world and in the base frame [m]."""
+        d = self.data
+        rot = d.xmat[self._base].reshape(3, 3)
+        origin = d.xpos[self._base]
+        out = {}
+        for a, s in self._sites.items():
+            p = d.site_xpos[s].copy()
+            out[a] = (p, rot.T @ (p - origin))
+        return out
+
+    def _reference(self, arm: str) -> tuple[Any, np.ndarray] | None:
+        """The running reach's plan and its reference position now, or None."""
+        reach = self.real.ctx[arm].reach
+        if reach is None:
+            return None
+        return reach, reach.plan.sample(self.sim_time - reach.t0)[0]
+
+    def _measure_tools(self, running: tuple[str, ...]) -> None:
+        dt = float(self.real.control_dt)
+        now = self._tool_positions()
+        for a in ARMS:
+            world = float(np.linalg.norm(now[a][0] - self._tool_last[a][0])) / dt
+            base = float(np.linalg.norm(now[a][1] - self._tool_last[a][1])) / dt
+            cmd = self.real.commanded_tool_pose(a)[0]
+            cmd_speed = float(np.linalg.norm(cmd - self._cmd_last[a])) / dt
+            self._cmd_last[a] = cmd
+            ref = self._reference(a)
+            last_ref = self._ref_last[a]
+            ref_speed = float("nan")
+            if ref is not None and last_ref is not None and ref[0] is last_ref[0]:
+                ref_speed = float(np.linalg.norm(ref[1] - last_ref[1])) / dt
+            self._ref_last[a] = ref
+            self.tool_worst[a] = max(self.tool_worst[a], base)
+            self.tool_worst_world[a] = max(self.tool_worst_world[a], world)
+            if base > self.tool_cap[a]:
+                seen = collections.Counter(c for period in self._contacts for c in period)
+                self.tool_violations.append(
+                    ToolViolation(
+                        sim_time=round(self.sim_time, 4),
+                        arm=a,
+                        speed=round(base, 4),
+                        commanded=round(cmd_speed, 4),
+                        reference=round(ref_speed, 4),
+                        primitives=running,
+                        contacts=tuple(c for c, _ in seen.most_common(6)),
+                    )
+                )
+        self._tool_last = now
 
     def step(self) -> None:
         """Step the wrapped executor, then measure the period."""
@@ -233,6 +344,7 @@ class JointSpeedWatch:
                         leaf_hinges=self._hinges_at_limit(),
                     )
                 )
+            self._measure_tools(running)
             self.last = q
             self.periods += 1
 
@@ -240,6 +352,11 @@ class JointSpeedWatch:
         """The joint with the largest ratio so far, and that ratio."""
         k = int(np.argmax(self.worst_ratio))
         return self.joint_names[k], float(self.worst_ratio[k])
+
+    def worst_tool(self) -> tuple[str, float]:
+        """The arm whose tool site moved fastest (base frame) so far, and that speed [m/s]."""
+        arm = max(ARMS, key=lambda a: self.tool_worst[a])
+        return arm, float(self.tool_worst[arm])
 
 
 class WatchedWorld(WorldWrapper):
@@ -297,15 +414,19 @@ def main(argv: list[str] | None = None) -> int:
         watch, result = measure(seed, difficulty, perceiver, limit)
         rep = result.report.to_json()
         joint, ratio = watch.worst()
+        arm, tool = watch.worst_tool()
         outcomes = [(t["outcome"], t["reason"]) for t in rep["trusses"]]
         print(
             f"{difficulty} seed {seed} {perceiver}: {watch.periods} periods, "
             f"{rep['totals']['sim_time_s']} s sim, {outcomes}; worst {joint} {ratio:.2f}x; "
-            f"{len(watch.violations)} violations > {watch.margin}x",
+            f"{len(watch.violations)} violations > {watch.margin}x; fastest tool {arm} "
+            f"{tool:.3f} m/s, {len(watch.tool_violations)} periods over its cap",
             flush=True,
         )
         for v in watch.violations:
             print("   ", v.line(), flush=True)
+        for tv in watch.tool_violations:
+            print("   ", tv.line(), flush=True)
         for t, joint, lag, contacts in watch.lag_onsets:
             print(f"    lag onset t={t:.2f} s {joint} {lag:+.3f} rad; contacts {list(contacts)}")
     return 0

@@ -64,6 +64,17 @@ MIN_STOP_S: float = 0.08
 TRACKING_BOUND_PERIODS: float = 0.75
 
 
+#: The commanded tool site of an arm moves at most this fraction of the arm's tool speed
+#: cap (``max_tool_speed_m_s``) per control period: the IK bounds its step
+#: (:meth:`~primitives.executor.ik.DualArmIK.driven_velocity`'s ``tool_step_max``), so
+#: an arm that a limit held off its reference does not catch up past the cap, and the
+#: measured tool, which runs up to ~6 % ahead of its command over a period (the
+#: shoulder servos at their force limit), stays under it.
+TOOL_COMMAND_SPEED_FRACTION: float = 0.9
+#: Reaches are planned to peak at no more than this fraction of the cap [1].
+TOOL_PLAN_SPEED_FRACTION: float = 0.9
+
+
 #: A held arm's command stays within this of its measured joints [rad] (it yields to a
 #: push instead of winding up its servo).
 HOLD_YIELD_RAD: float = 0.05
@@ -231,6 +242,13 @@ class Executor:
         # measured joint [rad] (TRACKING_BOUND_PERIODS of that).
         self._step_max = {a: self.joint_speed_limit(a) * self.control_dt for a in ARMS}
         self._track_bound = {a: TRACKING_BOUND_PERIODS * self._step_max[a] for a in ARMS}
+        # The most an arm's commanded tool site moves per period [m].
+        self._tool_step_max = {
+            a: TOOL_COMMAND_SPEED_FRACTION
+            * self.profile.arm(a).max_tool_speed_m_s
+            * self.control_dt
+            for a in ARMS
+        }
         # Arms whose servo targets have not yet reached their held command.
         self._ctrl_settling = dict.fromkeys(ARMS, False)
         # Servo targets stay near the measured joints; pushed arms slow down
@@ -494,7 +512,11 @@ class Executor:
     def speed_profile(self, arm: str, scale: float) -> SpeedProfile:
         """The arm's two-phase speed profile at ``scale`` times nominal."""
         a = self.profile.arm(arm)
-        return SpeedProfile(nominal=a.nominal_speed_m_s, scale=scale, cap=a.max_tool_speed_m_s)
+        return SpeedProfile(
+            nominal=a.nominal_speed_m_s,
+            scale=scale,
+            cap=TOOL_PLAN_SPEED_FRACTION * a.max_tool_speed_m_s,
+        )
 
     def joint_speed_limit(self, arm: str) -> np.ndarray:
         """Joint speed limits of the arm's joints [rad/s]."""
@@ -740,7 +762,7 @@ class Executor:
         upper = np.maximum(prev, 0.0, out=prev)
         upper += b.room
         np.minimum(above, upper, out=upper)
-        v = self.ik.driven_velocity(q, targets, steps, (lower, upper))
+        v = self.ik.driven_velocity(q, targets, steps, (lower, upper), self._tool_step_max)
         self.ik_calls += 1
         self._command_joints(moving, b, v, qm, q_old, below, above)
         for arm in ARMS:

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -76,6 +77,9 @@ ORIENTATION_COST: float = 0.5
 POSTURE_COST: float = 1e-3
 #: Levenberg-Marquardt damping of the frame tasks (calms stretched arms).
 FRAME_LM_DAMPING: float = 1e-3
+#: Re-solves of the IK QP with a tool-step row per arm over its bound, at most
+#: (:meth:`DualArmIK._cap_tool_steps`); a step still over it is then scaled down.
+TOOL_STEP_PASSES: int = 3
 #: Names of the rigid non-robot parts the arms keep away from.
 RIGID_PARTS: tuple[str, ...] = ("trellis", "bin")
 SOLVER = "daqp"
@@ -224,6 +228,13 @@ def rigid_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
     return tuple(out)
 
 
+#: Minimum distance of the left cutter (blades, claws) from its own forearm [m] (the
+#: IK adds :data:`TRACKING_MARGIN_M`). Unwatched, the cutter folded onto its forearm on
+#: most cut reaches from home (easy colour seeds: contact at ~2.5 s): the contact
+#: stalled wrist_1 at its force limit while the other joints went on, and the tool
+#: site swung at up to 1.15 m/s with a 0.6-0.7 m/s command. 8 mm (the right hand's)
+#: held the easy demo truss's cut back (17 s -> 23 s cycle, an earlier session).
+CUTTER_SELF_DISTANCE_M: float = 0.002
 #: Minimum distances per kind of watched pair [m]: between the arms; between an arm
 #: and the robot's own base, torso and head; between an arm's links and the rigid
 #: plant/greenhouse parts; between a tool (which must work close to the stem) and them.
@@ -233,12 +244,14 @@ PAIR_MIN_DISTANCES: dict[str, float] = {
     "arm_rigid": MIN_DISTANCE_M,
     "tool_rigid": 0.005,
     "tool_self": 0.005,
+    "cutter_self": CUTTER_SELF_DISTANCE_M,
 }
 #: Links (without arm prefix) of the right arm that its hand is watched against (the
-#: wrist links next to the tool are not: they cannot reach it). The left arm's cutter
-#: is not: its cutting poses fold it within a few mm of its own forearm by design, and
-#: watching it held the easy demo truss's cut back (measured: 17 s -> 23 s cycle).
+#: wrist links next to the tool are not: they cannot reach it).
 _SELF_LINKS: tuple[str, ...] = ("shoulder_link", "upper_arm_link", "forearm_link")
+#: The link (without arm prefix) the left cutter is watched against (``cutter_self``):
+#: its cutting poses fold it within a few mm of its forearm.
+_CUTTER_SELF_LINKS: tuple[str, ...] = ("forearm_link",)
 #: Bodies (without arm prefix) next to the torso: never watched against it.
 _MOUNT_BODIES: tuple[str, ...] = ("mount", "shoulder_link")
 #: Tool root bodies (without arm prefix): they and their children are "tool" geoms.
@@ -278,7 +291,8 @@ def collision_pairs(
     welded to the world) and pairs that fail the contype/conaffinity test, this keeps
     every pair between geoms on different welds, except an arm's mount and shoulder
     link against the torso they are fixed to. ``tool_self`` keeps the right hand off its own
-    arm's shoulder, upper arm and forearm (it could otherwise rub its own forearm).
+    arm's shoulder, upper arm and forearm (it could otherwise rub its own forearm);
+    ``cutter_self`` keeps the left cutter off its own forearm.
     """
     rigid = rigid_geoms(model)
     body = robot_body_geoms(model)
@@ -298,6 +312,12 @@ def collision_pairs(
         )
         for a in ARMS
     }
+    cutter_links = tuple(
+        g
+        for g in links["left"]
+        if _name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g]))
+        in {f"left/{n}" for n in _CUTTER_SELF_LINKS}
+    )
     watched_body = {
         a: tuple(
             g
@@ -313,6 +333,7 @@ def collision_pairs(
         "arm_rigid": itertools.chain(*(itertools.product(links[a], rigid) for a in ARMS)),
         "tool_rigid": itertools.chain(*(itertools.product(tool[a], rigid) for a in ARMS)),
         "tool_self": itertools.product(tool["right"], own_links["right"]),
+        "cutter_self": itertools.product(tool["left"], cutter_links),
     }
     out: dict[str, list[tuple[int, int]]] = {}
     for kind, pairs in groups.items():
@@ -423,6 +444,8 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         pair_arms: For each pair, the arms whose geoms it involves.
         gain: Gain in (0, 1]: approach speed <= gain * (d - d_min) / dt.
         detection_distance: Pairs farther apart than this are ignored [m].
+        direct: Per pair, whether it is measured on every evaluation rather than
+            proposed by the candidate model (default: none).
     """
 
     def __init__(
@@ -433,6 +456,7 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         pair_arms: Sequence[frozenset[str]],
         gain: float,
         detection_distance: float,
+        direct: Sequence[bool] | None = None,
     ) -> None:
         super().__init__(
             model,
@@ -450,12 +474,18 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         self._ft2 = np.empty(6)
         self._pair_arms = list(pair_arms)
         self._active = np.ones(len(self._pairs), dtype=bool)
+        #: Per pair, whether it is measured on every evaluation instead of proposed by
+        #: the candidate model (a few pairs whose geoms would split the candidate
+        #: model's classes past its 32 bits).
+        self._direct = np.zeros(len(self._pairs), dtype=bool)
+        if direct is not None:
+            self._direct[:] = np.asarray(direct, dtype=bool)
         #: The model whose collision pipeline proposes candidate pairs (see
         #: :func:`candidate_model`): every pair closer than its detection distance
         #: (plus :data:`_CANDIDATE_SLACK_M`) gives at least one contact there.
         self.candidate_model = candidate_model(
             model,
-            [tuple(p) for p in self._pairs],
+            [tuple(p) for p, d in zip(self._pairs.tolist(), self._direct, strict=True) if not d],
             float(np.max(self._detect, initial=0.0)) + _CANDIDATE_SLACK_M,
         )
         self._ngeom = int(model.ngeom)
@@ -483,6 +513,7 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
                 index=index,
                 detect_list=[float(x) for x in self._detect[idx]],
                 dmin_list=[float(x) for x in self._dmin[idx]],
+                direct=[int(k) for k in np.flatnonzero(self._direct[idx])],
             )
             self._driven_cache[arms] = sel
         return sel
@@ -492,15 +523,17 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
 
         One :func:`mujoco.mj_collision` of :attr:`candidate_model` on ``data`` (its
         kinematics computed): its broad, mid and narrow phases in C replace a box test
-        per pair. Overwrites ``data``'s contacts.
+        per pair. Overwrites ``data``'s contacts. The pairs measured directly (the
+        ``direct`` ones) are always among them.
         """
         mujoco.mj_collision(self.candidate_model, data)
         ncon = data.ncon
+        direct = self._sel.direct
         if not ncon:
-            return []
+            return list(direct)
         index = self._sel.index
         ng = self._ngeom
-        found = set()
+        found = set(direct)
         for g1, g2 in data.contact.geom[:ncon].tolist():
             k = index.get(g1 * ng + g2)
             if k is not None:
@@ -635,6 +668,8 @@ class _DrivenPairs:
         index: ``g1 * ngeom + g2`` (either order) to the pair's index in ``pairs``.
         detect_list: Detection distance of each pair [m].
         dmin_list: Minimum distance of each pair (with the tracking margin) [m].
+        direct: Indices (into ``pairs``, ascending) of the pairs measured on every
+            evaluation (not proposed by the candidate model).
     """
 
     mask: np.ndarray
@@ -642,6 +677,7 @@ class _DrivenPairs:
     index: dict[int, int]
     detect_list: list[float]
     dmin_list: list[float]
+    direct: list[int]
 
 
 @dataclass(frozen=True)
@@ -735,6 +771,9 @@ class DualArmIK:
         if not self.pairs:
             raise IKError("no geom pairs for the collision limit: no arm or rigid-part geoms")
         geom_arm = {g: arm for arm in ARMS for g in self.arms[arm].geoms}
+        # The cutter_self pairs would split the candidate model's geom classes past
+        # its 32 bits (measured: 20 -> 33 class pairs): measured on every evaluation.
+        direct = set(self.pair_groups.get("cutter_self", ()))
         self.collision_limit = PairCollisionLimit(
             model,
             [(a, b) for a, b, _ in self.pairs],
@@ -742,6 +781,7 @@ class DualArmIK:
             [frozenset(geom_arm[g] for g in (a, b) if g in geom_arm) for a, b, _ in self.pairs],
             collision_gain,
             detection_distance,
+            direct=[(a, b) in direct for a, b, _ in self.pairs],
         )
         self.collision_gain = float(collision_gain)
         self.limits: list[mink.Limit] = [
@@ -793,6 +833,8 @@ class DualArmIK:
             for arm in ARMS
         }
         self._driven: dict[frozenset[str], _DrivenQP] = {}
+        # The collision rows of the last solve (for a re-solve with tool-step rows).
+        self._last_rows: tuple[np.ndarray, np.ndarray] = (np.zeros((0, 0)), _NO_BOUNDS)
         # The driven set and its QP per (target arms, joint-step arms), as given.
         self._driven_keys: dict[tuple[tuple[str, ...], tuple[str, ...]], tuple] = {}
 
@@ -921,6 +963,7 @@ class DualArmIK:
         targets: Mapping[str, tuple[np.ndarray, np.ndarray]],
         joint_steps: Mapping[str, np.ndarray] | None = None,
         step_bounds: tuple[np.ndarray, np.ndarray] | None = None,
+        tool_step_max: Mapping[str, float] | None = None,
     ) -> np.ndarray | None:
         """:meth:`solve`'s velocity of the driven arm joints only [rad/s].
 
@@ -930,9 +973,78 @@ class DualArmIK:
         and each containing 0, further bound each joint's step in the QP (the
         executor's tracking and acceleration bounds: inside the QP, the step it gives
         still keeps the minimum distances, a step clipped after it may not).
+        ``tool_step_max`` (per arm, [m]) bounds the step of each arm's tool site over the
+        period (:meth:`_cap_tool_steps`).
         """
-        _, x = self._solve_columns(q, targets, joint_steps, None, step_bounds)
+        qp, x = self._solve_columns(q, targets, joint_steps, None, step_bounds)
+        if x is not None and tool_step_max:
+            x = self._cap_tool_steps(qp, x, tool_step_max)
         return None if x is None else x / self.dt
+
+    def _cap_tool_steps(
+        self, qp: _DrivenQP, x: np.ndarray, tool_step_max: Mapping[str, float]
+    ) -> np.ndarray:
+        """The QP's step ``x`` with each arm's tool-site step at most ``tool_step_max``.
+
+        A frame task with gain 1 asks for the whole tracking error in one period: an
+        arm that a limit held off its reference (a collision row, a tracking bound)
+        then catches up faster than the reference moves, and past the tool speed cap
+        (measured: a 0.87 m/s plan commanded at 1.03 m/s). Where an arm's tool step
+        ``J_p dq`` is longer than its bound, the QP is solved again with one more row,
+        ``u^T J_p dq <= bound`` along that step's direction ``u`` (up to
+        :data:`TOOL_STEP_PASSES` times: the optimum under every other limit, as short
+        as the bound asks); a step still over it after that is scaled down (every
+        bound and row contains 0 with a non-negative right-hand side, so a shorter
+        step keeps them all). ``J_p`` is the site's Jacobian at the linearisation
+        point (the IK's data, set by :meth:`_solve_columns`).
+        """
+        data = self.configuration.data
+        jacs: dict[str, np.ndarray] = {}
+        extra_rows: list[np.ndarray] = []
+        extra_ub: list[float] = []
+        for solves in range(TOOL_STEP_PASSES + 1):
+            over: list[tuple[str, float, float]] = []
+            for arm, off in qp.offsets.items():
+                limit = tool_step_max.get(arm)
+                if limit is None:
+                    continue
+                jp = jacs.get(arm)
+                if jp is None:
+                    full = np.empty((3, self.model.nv))
+                    mujoco.mj_jacSite(self.model, data, full, None, self.arms[arm].site)
+                    jp = jacs[arm] = full[:, self._dofs[arm]].copy()
+                step = jp @ x[off : off + 6]
+                length = math.sqrt(float(step @ step))
+                if length > limit * (1.0 + 1e-9):
+                    over.append((arm, length, limit))
+                    row = np.zeros(len(qp.cols))
+                    row[off : off + 6] = (step / length) @ jp
+                    extra_rows.append(row)
+                    extra_ub.append(float(limit))
+            if not over:
+                return x
+            if solves == TOOL_STEP_PASSES:
+                break
+            solved = self._resolve_with_rows(qp, np.array(extra_rows), np.array(extra_ub))
+            if solved is None:
+                break
+            x = solved
+        scale = min(limit / length for _, length, limit in over)
+        return x * scale
+
+    def _resolve_with_rows(
+        self, qp: _DrivenQP, rows: np.ndarray, ub: np.ndarray
+    ) -> np.ndarray | None:
+        """The last QP of :meth:`_solve_columns` again with ``rows @ dq <= ub`` added."""
+        n = len(qp.cols)
+        g, h = self._last_rows
+        k = n + len(h)
+        g_all = np.vstack([g, rows]) if len(h) else rows
+        upper = np.concatenate([qp.upper[:k], ub])
+        lower = np.concatenate([qp.lower[:k], np.full(len(ub), -1e30)])
+        sense = np.zeros(len(upper), dtype=np.int32)
+        x, _, flag, _ = daqp.solve(qp.hess, qp.c, g_all, upper, lower, sense)
+        return None if flag < 1 else x
 
     def _solve_columns(
         self,
@@ -997,6 +1109,7 @@ class DualArmIK:
         np.maximum(upper, lower, out=upper)  # a joint beyond its margin: back in, never infeasible
         self.collision_limit.set_driven(driven)
         g, h = self.collision_limit.rows(data, self.dt, qp.cols, measured)
+        self._last_rows = (g, h)
         k = n + len(h)
         if len(h):
             qp.upper[n:k] = h

@@ -1,0 +1,113 @@
+"""The tool speed cap (issue 4: "tool speed at most 1 m/s"), measured on the simulated tool.
+
+Plans peak under the cap, but the measured tool site used to pass it: an arm that a
+limit held off its reference caught up faster than the reference (the IK's frame task
+asks for the whole error in one period), and the left cutter folded onto its own
+forearm, which stalled wrist_1 while the other joints went on. Both reaches below
+did that (docs/integration_notes.md section 12).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from executor_scenes import robot_only
+
+from primitives.executor import Executor
+from primitives.executor.executor import TOOL_COMMAND_SPEED_FRACTION
+
+#: (arm, target [m], speed): the reaches of section 12, 1.09 and 1.10 m/s before.
+OVERSHOOTING_REACHES = [
+    ("right", (0.6, -0.15, 1.2), 1.0),  # a tool_self row held it off; it caught up
+    ("left", (0.6, 0.15, 1.2), 1.25),  # the cutter folded onto its forearm
+]
+
+
+def _tool_speeds(ex: Executor, arm: str, primitive: dict) -> dict[str, float]:
+    """Largest per-period speeds of one primitive: measured and commanded tool, joints."""
+    site = ex.ik.arms[arm].site
+    qadr = ex.ik.arms[arm].qadr
+    per_period = ex.joint_speed_limit(arm) * ex.control_dt
+    last_tool = ex.data.site_xpos[site].copy()
+    last_cmd = ex.commanded_tool_pose(arm)[0]
+    last_q = ex.data.qpos[qadr].copy()
+    worst = dict.fromkeys(("tool", "command", "joint"), 0.0)
+    h = ex.submit(primitive)
+    for _ in range(1000):
+        if ex.poll(h).done:
+            break
+        ex.step()
+        tool, cmd = ex.data.site_xpos[site].copy(), ex.commanded_tool_pose(arm)[0]
+        q = ex.data.qpos[qadr].copy()
+        worst["tool"] = max(worst["tool"], float(np.linalg.norm(tool - last_tool)) / ex.control_dt)
+        worst["command"] = max(
+            worst["command"], float(np.linalg.norm(cmd - last_cmd)) / ex.control_dt
+        )
+        worst["joint"] = max(worst["joint"], float(np.max(np.abs(q - last_q) / per_period)))
+        last_tool, last_cmd, last_q = tool, cmd, q
+    assert ex.poll(h).ok, ex.poll(h)
+    return worst
+
+
+@pytest.mark.parametrize(("arm", "target", "speed"), OVERSHOOTING_REACHES)
+def test_reaches_that_overshot_keep_the_tool_under_its_cap(arm, target, speed):
+    """The measured tool site stays under 1 m/s over every 10 ms period, joints too."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    cap = ex.profile.arm(arm).max_tool_speed_m_s
+    worst = _tool_speeds(
+        ex, arm, {"arm": arm, "action": "move", "target": list(target), "speed": speed}
+    )
+    assert worst["tool"] <= cap, worst
+    # The command's bound (linearised in the IK: within a fraction of a percent).
+    assert worst["command"] <= TOOL_COMMAND_SPEED_FRACTION * cap * 1.01, worst
+    assert worst["joint"] <= 1.0, worst
+    # A fast reach: the bound is not met by crawling.
+    assert worst["tool"] > 0.6 * cap, worst
+
+
+def test_ik_tool_step_bound_holds_and_keeps_the_direction():
+    """``tool_step_max`` bounds the tool site's step of the QP's solution; off, it is longer."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    ik = ex.ik
+    arm = "right"
+    site = ik.arms[arm].site
+    q = data.qpos.copy()
+    target = data.site_xpos[site] + np.array([0.06, 0.0, 0.03])  # 67 mm: many periods away
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, data.site_xmat[site])
+    jac = np.empty((3, model.nv))
+    mujoco.mj_jacSite(model, data, jac, None, site)
+    jp = jac[:, ik.arms[arm].dofadr]
+    free = ik.driven_velocity(q, {arm: (target, quat)}) * ex.control_dt
+    bound = 0.009
+    capped = ik.driven_velocity(q, {arm: (target, quat)}, tool_step_max={arm: bound})
+    capped = capped * ex.control_dt
+    step_free, step_capped = jp @ free, jp @ capped
+    assert np.linalg.norm(step_free) > 1.5 * bound
+    assert np.linalg.norm(step_capped) <= bound * (1 + 1e-6)
+    assert np.linalg.norm(step_capped) > 0.9 * bound
+    cosine = step_free @ step_capped / np.linalg.norm(step_free) / np.linalg.norm(step_capped)
+    assert cosine > 0.95
+
+
+def test_joint_speed_watch_measures_both_tool_sites():
+    """The episode watch's tool speeds: the worst per arm, and a period over a cap."""
+    from harvest_bt.faults.joint_speed import JointSpeedWatch
+
+    model, data = robot_only()
+    watch = JointSpeedWatch(Executor(model, data))
+    watch.tool_cap = {"left": 1.0, "right": 0.5}  # a low cap for the right arm: periods over
+    h = watch.submit({"arm": "right", "action": "move", "target": [0.6, -0.15, 1.2]})
+    while not watch.poll(h).done:
+        watch.step()
+    assert 0.6 < watch.tool_worst["right"] <= 1.0, watch.tool_worst
+    assert watch.tool_worst["left"] < 0.05, watch.tool_worst  # the left arm held
+    assert watch.worst_tool()[0] == "right"
+    over = watch.tool_violations
+    assert over and all(v.arm == "right" and v.speed > 0.5 for v in over)
+    # Each period over the cap also has its reference (a reach) and commanded speed.
+    assert all(0.0 < v.reference <= 1.0 and 0.0 < v.commanded <= 1.0 for v in over), over[0]
+    assert "right move" in over[0].line()
