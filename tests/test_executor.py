@@ -770,3 +770,39 @@ def test_transit_plan_reaches_the_pose_and_keeps_the_pairs_clear():
     assert np.all(plan.q >= lo) and np.all(plan.q <= hi)
     # The simulated state was only read.
     assert np.array_equal(ex.data.qpos[ex.ik.arms["right"].qadr], ex.home_q["right"])
+
+
+def test_transit_planner_runs_a_repeated_start_once():
+    """A start equal to an earlier one (here current = home) is not run through the IK again.
+
+    The IK is a pure function of its start, so the repeat could only give the same plan
+    (sorted after the first, never returned). On hard seed 0 at reset the current
+    posture fails for this pose (the hand rolled half a turn), so the planner goes on to
+    the home start, which is the same configuration: solved once, and the plan found
+    comes from another start.
+    """
+    from harvest_bt.episode import MujocoWorld
+    from primitives.executor.planner import plan_transit
+
+    ex = MujocoWorld(0, "hard").executor
+    qa = ex.ik.arms["right"].qadr
+    home = ex.home_q["right"].tobytes()
+    assert ex.q_cmd["right"].tobytes() == home  # the arm is at home: current = home
+    solved: list[bytes] = []
+    solve = ex.ik.driven_velocity
+
+    def recording(q, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        solved.append(q[qa].tobytes())
+        return solve(q, *args, **kwargs)
+
+    ex.ik.driven_velocity = recording
+    pose = (
+        np.array([0.2741, -0.1501, 1.2219]),
+        np.array([0.7285, -0.2703, 0.5699, 0.2673]),
+        np.array([0.3702, -0.0524, 1.2505]),
+    )
+    plan = plan_transit(ex, "right", *pose)
+    ex.ik.driven_velocity = solve
+    assert solved.count(home) == 1, solved.count(home)  # each IK run starts with a solve
+    assert plan is not None and plan.start not in ("current", "home"), plan
+    assert np.array_equal(plan.q, plan_transit(ex, "right", *pose).q)  # deterministic

@@ -104,8 +104,12 @@ def _near_limit(idx: ArmIndex, q: np.ndarray) -> bool:
 
 def _converge(
     ex: Executor, arm: str, q: np.ndarray, target: np.ndarray, quat: np.ndarray, iterations: int
-) -> None:
-    """Run the IK step offline on the full configuration ``q`` (in place)."""
+) -> bool:
+    """Run the IK step offline on the full configuration ``q`` (in place).
+
+    Returns whether it stopped before ``iterations`` ran out (no solution, or a step
+    below 1e-5 rad): then more iterations would not move ``q``.
+    """
     qadr = ex.ik.arms[arm].qadr
     # The arm's qpos addresses as a slice when contiguous (an in-place add on a view).
     joints = (
@@ -113,14 +117,20 @@ def _converge(
         if np.array_equal(qadr, np.arange(qadr[0], qadr[-1] + 1))
         else qadr
     )
+    solve = ex.ik.driven_velocity
+    dt = ex.ik.dt
+    targets = {arm: (target, quat)}  # read, never written, by the IK
     for _ in range(iterations):
-        v = ex.ik.driven_velocity(q, {arm: (target, quat)})
+        v = solve(q, targets)
         if v is None:  # no solution: solve() gives zeros, a step of nothing
-            break
-        step = v * ex.ik.dt
+            return True
+        step = v * dt
         q[joints] += step
-        if float(np.abs(step).max()) < 1e-5:
-            break
+        # Every |step| below 1e-5 (the same test as max(|step|) < 1e-5, NaN included:
+        # a NaN compares false either way), on the 6 floats without numpy's overhead.
+        if all(abs(s) < 1e-5 for s in step.tolist()):
+            return True
+    return False
 
 
 def _pose_error(
@@ -195,10 +205,26 @@ def plan_transit(
     scratch = ex.planner_data
     target = np.asarray(position, dtype=float)
     found: list[TransitPlan] = []
+    # The offline IK is a pure function of its start (same bits in, same bits out): a
+    # start equal to an earlier one, or equal to it after the first iteration (the
+    # current posture is often home itself, or home to within 1e-23 rad, which the
+    # first step absorbs), would repeat its plan, which sorts after the earlier one and
+    # is never the one returned; such a start is skipped.
+    tried: set[bytes] = set()
     for name, q0 in starts:
         q = base_q.copy()
         q[qa] = np.clip(q0, idx.lower, idx.upper)
-        _converge(ex, arm, q, target, quat, PLAN_ITERATIONS)
+        key = q[qa].tobytes()
+        if key in tried:
+            continue
+        tried.add(key)
+        stopped = _converge(ex, arm, q, target, quat, 1)
+        key = q[qa].tobytes() + bytes([stopped])
+        if key in tried:
+            continue
+        tried.add(key)
+        if not stopped:
+            _converge(ex, arm, q, target, quat, PLAN_ITERATIONS - 1)
         err, ang = _pose_error(ex, arm, q, target, quat)
         if err > PLAN_POSITION_TOLERANCE_M or ang > PLAN_ORIENTATION_TOLERANCE_DEG:
             continue
