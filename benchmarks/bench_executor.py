@@ -17,9 +17,10 @@ reference the executor's overhead is measured against. Wall-clock figures depend
 what else runs on the machine; the per-CPU-second figure of the same run does less.
 ``--profile`` splits the CPU time of one dual-arm control step by part (physics, IK
 collision rows, frame tasks, QP, commands, observation, actions, polls): 40x real time
-allows 250 us per 10 ms step, and physics alone takes ~150 us of it on the robot scene
-(measured on the project's 2-core machine); it also splits ``mj_step`` by MuJoCo stage
-(its ``data.timer`` entries) on both scenes.
+allows 250 us per 10 ms step. Physics took ~135-180 us of it on the robot scene until
+fee78c9 (robot joints without frictionloss, floor not colliding with the robot): ~24 %
+less CPU since, 28 % fewer ``mj_step`` instructions (see the README's executor row). It
+also splits ``mj_step`` by MuJoCo stage (its ``data.timer`` entries) on both scenes.
 """
 
 from __future__ import annotations
