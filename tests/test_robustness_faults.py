@@ -164,8 +164,11 @@ def test_leaf_slips_out_of_the_hand_mid_lift():
     assert monitor.max_step < monitor.bound
 
 
-#: Moderate scene whose first leaf grasp and lift succeed (oracle perceiver).
-SLIP_SEED = 0
+#: Moderate scene whose first leaf grasp and lift succeed (oracle perceiver). Seed 3:
+#: since the first grasp comes in along +y (e42e001) the slipped leaf of seeds 0 and 5
+#: comes to rest on the open hand and rides up with it (a physical outcome, not the
+#: fall this test is about), and seed 1's falls back more slowly than 0.2 s.
+SLIP_SEED = 3
 
 
 def test_tree_recovers_when_the_leaf_slips_out_of_the_hand_mid_lift():
