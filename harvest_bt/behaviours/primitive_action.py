@@ -160,7 +160,8 @@ class PrimitiveAction(HarvestNode):
             return common.Status.RUNNING
         record = self.service("channel").record_of(self._handle)
         self._handle = None
-        if status == "succeeded":
+        # A success, or a failure this node takes as one (``accept``): on to the next.
+        if status == "succeeded" or self.accept(record.json if record else {}, result):
             self.on_result(record.json if record else {}, result)
             if not self._queue:
                 return common.Status.SUCCESS
@@ -169,14 +170,6 @@ class PrimitiveAction(HarvestNode):
                 return self.fail(self._failure.outcome, self._failure.reason, self._failure.message)
             return common.Status.RUNNING
         reason = str(result.reason)
-        if self.accept(record.json if record else {}, result):
-            self.on_result(record.json if record else {}, result)
-            if not self._queue:
-                return common.Status.SUCCESS
-            self._send_next()
-            if self._failure is not None:
-                return self.fail(self._failure.outcome, self._failure.reason, self._failure.message)
-            return common.Status.RUNNING
         again = self.retry(record.json if record else {}, result)
         if again:
             self._queue = list(again) + self._queue
