@@ -266,6 +266,16 @@ class PrimitiveChannel:
             self.executor.cancel(record.handle)
         return live
 
+    def last_arm_primitive(self, arm: str) -> dict[str, Any] | None:
+        """The JSON of the last primitive sent to ``arm``'s tool, or None if none yet.
+
+        A ``move_base`` names an arm but moves no tool: it is skipped.
+        """
+        for record in reversed(self.sent):
+            if record.arm == arm and record.json.get("action") != "move_base":
+                return record.json
+        return None
+
     def record_of(self, handle: Any) -> SentPrimitive | None:
         """The record of a handle this channel sent, or None."""
         return self._by_handle.get(handle)

@@ -540,12 +540,8 @@ class HomeAfterBackOff(PrimitiveAction):
     def _backed_off(self) -> bool:
         if self.bb.holding_leaf or self.service("arms").owner(self.arm) != self.owner:
             return False
-        sent = [
-            r
-            for r in self.service("channel").sent
-            if r.arm == self.arm and r.json.get("action") != "move_base"
-        ]
-        return bool(sent) and sent[-1].json.get("action") == "move"
+        last = self.service("channel").last_arm_primitive(self.arm)
+        return last is not None and last.get("action") == "move"
 
     def _start(self) -> None:
         self._idle = not self._backed_off()

@@ -47,12 +47,8 @@ class HomeIfAway(Home):
 
     def plan(self) -> list[dict[str, Any]]:
         """Nothing when the arm is home, else one ``home`` primitive."""
-        sent = [
-            r
-            for r in self.service("channel").sent
-            if r.arm == self.arm and r.json.get("action") != "move_base"
-        ]
-        if not sent or sent[-1].json.get("action") == "home":
+        last = self.service("channel").last_arm_primitive(self.arm)
+        if last is None or last.get("action") == "home":
             return []
         return super().plan()
 

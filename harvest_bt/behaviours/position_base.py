@@ -197,15 +197,10 @@ class PositionBase(PerceivingNode):
         arms = self.services.get("arms")
         if arms is not None and arms.owner(self.arm) != self.owner:
             return []  # not this branch's arm: leave it alone
-        sent = [
-            r
-            for r in self.service("channel").sent
-            if r.arm == self.arm and r.json.get("action") != "move_base"
-        ]
-        if not sent or sent[-1].json.get("action") == "home":
+        last = self.service("channel").last_arm_primitive(self.arm)
+        if last is None or last.get("action") == "home":
             return []
         home = {"arm": self.arm, "action": "home", "speed": self.speed}
-        last = sent[-1].json
         target = last.get("target")
         if last.get("frame", "world") != "world" or not isinstance(target, list):
             return [home]
@@ -242,12 +237,8 @@ class PositionBase(PerceivingNode):
         arms = self.services.get("arms")
         if arms is not None and arms.owner(self.arm) != self.owner:
             return False
-        sent = [
-            r
-            for r in self.service("channel").sent
-            if r.arm == self.arm and r.json.get("action") != "move_base"
-        ]
-        if not sent or sent[-1].json.get("action") == "home":
+        last = self.service("channel").last_arm_primitive(self.arm)
+        if last is None or last.get("action") == "home":
             return False
         self._carry_plan = [{"arm": self.arm, "action": "home", "speed": self.speed}]
         self._send_carry()
