@@ -140,11 +140,20 @@ def attach_recording(
         recorder.log_body_poses(model, data, force=True)
         runtime.step_hooks.append(lambda: recorder.log_body_poses(model, data))
     recorder.log_tree(runtime.tree.root)
-    runtime.tree.add_post_tick_handler(
-        recorder.tree_post_tick_handler(
-            tick_counter=lambda: clock.tick, sim_time=clock.now, blackboard=False
-        )
+    log_statuses = recorder.tree_post_tick_handler(
+        tick_counter=lambda: clock.tick, sim_time=clock.now, blackboard=False
     )
+
+    def statuses(tree: Any) -> None:
+        # The runtime's own post-tick handler (added first, so run first) compares every
+        # node's status with the last tick's: on a tick where none changed, the recorder
+        # would compare the same statuses again and log nothing, so only the time is set.
+        if getattr(runtime, "status_changed", True):
+            log_statuses(tree)
+        else:
+            stamp()
+
+    runtime.tree.add_post_tick_handler(statuses)
 
     def sent(record: Any) -> None:
         stamp()

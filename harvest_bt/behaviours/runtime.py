@@ -128,6 +128,9 @@ class TreeRuntime:
         self._last_status: dict[str, str] = {}
         self._last_nodes: list[py_trees.behaviour.Behaviour] = []
         self._last_codes: list[common.Status] = []
+        #: Whether the last tick changed a node's status or the tree's nodes (a
+        #: recorder logs statuses only then).
+        self.status_changed = False
         self.tree.add_post_tick_handler(self._post_tick)
         self.tree.setup(
             executor=executor,
@@ -146,7 +149,9 @@ class TreeRuntime:
         nodes = walk(tree.root)
         codes = [node.status for node in nodes]
         if codes == self._last_codes and nodes == self._last_nodes:
+            self.status_changed = False
             return  # no node changed status (the common tick): nothing to log
+        self.status_changed = True
         self._last_nodes, self._last_codes = nodes, codes
         statuses = {node.name: node.status.value for node in nodes}
         changed = {k: v for k, v in statuses.items() if self._last_status.get(k) != v}

@@ -36,13 +36,16 @@ class _Series:
 
 @dataclass
 class _PoseRows:
-    """Poses of one list of bodies, one row per logged instant (see ``add_poses``)."""
+    """Poses of one list of bodies, one row per logged instant (see ``add_pose_block``).
+
+    ``poses`` holds one (n, 7) float64 array per instant: position [m], then the
+    quaternion (w, x, y, z); converted to float32 and x, y, z, w order at flush.
+    """
 
     paths: list[str]
     ticks: list[int] = field(default_factory=list)
     sims: list[float] = field(default_factory=list)
-    translations: list[np.ndarray] = field(default_factory=list)
-    quats: list[np.ndarray] = field(default_factory=list)
+    poses: list[np.ndarray] = field(default_factory=list)
     changed: list[np.ndarray] = field(default_factory=list)
 
 
@@ -101,18 +104,30 @@ class ColumnBuffer:
                 grouped by it).
             tick: Tick of the instant.
             sim: Sim time of the instant [s].
-            translations: (n, 3) positions [m] (copied as float32).
-            quats_xyzw: (n, 4) quaternions x, y, z, w (copied as float32).
+            translations: (n, 3) positions [m] (copied; sent as float32).
+            quats_xyzw: (n, 4) quaternions x, y, z, w (copied; sent as float32).
             changed: (n,) bool: which bodies get a row.
+        """
+        q = np.asarray(quats_xyzw, dtype=np.float64)
+        pose = np.concatenate((np.asarray(translations, dtype=np.float64), q[:, 3:], q[:, :3]), 1)
+        self.add_pose_block(paths, tick, sim, pose, np.array(changed, dtype=bool))
+
+    def add_pose_block(
+        self, paths: list[str], tick: int, sim: float, pose: np.ndarray, changed: np.ndarray
+    ) -> None:
+        """As :meth:`add_poses`, from one (n, 7) array: position, quaternion (w, x, y, z).
+
+        ``pose`` and ``changed`` (bool) are kept, not copied: the caller must not write
+        to them afterwards (the recorder passes fresh arrays, or the same unchanged one
+        again).
         """
         block = self._poses.get(id(paths))
         if block is None or block.paths is not paths:
             block = self._poses[id(paths)] = _PoseRows(paths)
         block.ticks.append(int(tick))
         block.sims.append(float(sim))
-        block.translations.append(np.array(translations, dtype=np.float32))
-        block.quats.append(np.array(quats_xyzw, dtype=np.float32))
-        block.changed.append(np.array(changed, dtype=bool))
+        block.poses.append(pose)
+        block.changed.append(changed)
         self._rows += int(np.count_nonzero(changed))
         if self._rows >= self._max_rows:
             self.flush()
@@ -165,8 +180,9 @@ class ColumnBuffer:
         if not block.ticks:
             return
         changed = np.stack(block.changed)  # (instants, bodies)
-        translations = np.stack(block.translations)  # (instants, bodies, 3)
-        quats = np.stack(block.quats)  # (instants, bodies, 4)
+        poses = np.stack(block.poses)  # (instants, bodies, 7)
+        translations = poses[:, :, :3].astype(np.float32)  # (instants, bodies, 3)
+        quats = poses[:, :, [4, 5, 6, 3]].astype(np.float32)  # (instants, bodies, 4) xyzw
         ticks = np.asarray(block.ticks, dtype=np.int64)
         sims = np.asarray(block.sims, dtype=float)
         for i in np.flatnonzero(changed.any(axis=0)).tolist():

@@ -39,9 +39,11 @@ from harvest_bt.recording.outputs import Outputs, open_outputs
 from harvest_bt.recording.tree_graph import STATUS_CODES, STATUS_COLORS, TreeSnapshot
 from primitives.exceptions import RecordingError
 
-_MOVE_TOL_M = 1e-4
-_TURN_TOL = 1e-4
+#: A body gets a new pose row when a position coordinate [m] or a quaternion component
+#: moved more than this since its last row.
+_POSE_TOL = 1e-4
 _FAILED_STATUSES = ("failed", "cancelled", "invalid")
+_JOINT_POSITIONS = ep.metric_path("joint_positions")
 #: Buffered per-step rows (poses, statuses) are sent at least this often [s of wall time]
 #: when a viewer is live (``spawn``, ``serve_web``).
 FLUSH_PERIOD_S = 1.0
@@ -99,7 +101,7 @@ class Recorder(BaseRecorder):
         self._closed = False
         self._layouts: dict[int, tuple[mujoco.MjModel, ModelLayout]] = {}
         self._last_pose_t: float | None = None
-        self._last_poses: tuple[np.ndarray, np.ndarray] | None = None
+        self._last_poses: np.ndarray | None = None  # (n, 7): position, quat wxyz
         self._joint_series: dict[int, tuple[np.ndarray, list[str]]] = {}
         self._last_obs_id: int | None = None
         self._last_mask: object | None = None
@@ -291,21 +293,21 @@ class Recorder(BaseRecorder):
         self.set_time(sim_time=t)
         tick = self._times()[0]
         ids = layout.moving
-        pos = data.xpos[ids]  # (fancy indexing copies)
-        quat = data.xquat[ids]
-        changed = np.ones(len(ids), dtype=bool)
-        if self._last_poses is not None and not force and len(self._last_poses[0]) == len(ids):
-            p0, q0 = self._last_poses
-            changed = (_row_max(np.abs(pos - p0)) > _MOVE_TOL_M) | (
-                _row_max(np.abs(quat - q0)) > _TURN_TOL
-            )
-            pos = np.where(changed[:, None], pos, p0)
-            quat = np.where(changed[:, None], quat, q0)
-        self._last_poses = (pos, quat)
+        # One (n, 7) row per body: position, then quaternion (w, x, y, z); one tolerance
+        # for both halves, so one comparison per instant.
+        pose = np.concatenate((data.xpos[ids], data.xquat[ids]), axis=1)
+        last_pose = self._last_poses
+        if last_pose is not None and not force and len(last_pose) == len(ids):
+            changed = _row_max(np.abs(pose - last_pose)) > _POSE_TOL
+            if not changed.any():
+                pose = last_pose  # nothing moved: the held poses (never written to)
+            elif not changed.all():
+                pose = np.where(changed[:, None], pose, last_pose)
+        else:
+            changed = np.ones(len(ids), dtype=bool)
+        self._last_poses = pose
         # Rows of every moving body at once; split per body at flush (columns.py).
-        self._buffer.add_poses(
-            self._moving_paths(layout), tick, t, pos, quat[:, [1, 2, 3, 0]], changed
-        )
+        self._buffer.add_pose_block(self._moving_paths(layout), tick, t, pose, changed)
         self._log_joints(model, data, tick, t)
         self._maybe_flush()
         return True
@@ -335,11 +337,10 @@ class Recorder(BaseRecorder):
             entry = (adr, names)
             self._joint_series[id(model)] = entry
             if names:
-                path = ep.metric_path("joint_positions")
-                self._log(path, rr.SeriesLines(names=names), static=True)
+                self._log(_JOINT_POSITIONS, rr.SeriesLines(names=names), static=True)
         adr, names = entry
         if names:
-            self._buffer.add_scalar(ep.metric_path("joint_positions"), tick, t, data.qpos[adr])
+            self._buffer.add_scalar(_JOINT_POSITIONS, tick, t, data.qpos[adr])
 
     # --- camera ------------------------------------------------------------------
     def log_camera(
