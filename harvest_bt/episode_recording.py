@@ -194,19 +194,32 @@ def attach_recording(
     executor = runtime.channel.executor
     arm_joints = _arm_joints(executor)
 
+    # Per arm, the names it logs under (built once, not on every sample).
+    arm_series = {
+        arm: (
+            f"tool_error_mm/{arm}",
+            [f"joints/{n}" for n in names],
+            f"ik_target/{arm}",
+            f"{arm} IK target",
+            f"tool/{arm}",
+            f"{arm} tool (reached)",
+        )
+        for arm, (_, names, _) in arm_joints.items()
+    }
+
     def log_arms() -> None:
-        for arm, (qadr, names, site) in arm_joints.items():
+        qpos, site_xpos = executor.data.qpos, executor.data.site_xpos
+        for arm, (qadr, _, site) in arm_joints.items():
+            error_name, joint_names, target_name, target_label, tool_name, tool_label = arm_series[
+                arm
+            ]
             target, _ = executor.commanded_tool_pose(arm)
-            reached = executor.data.site_xpos[site]
-            recorder.log_scalar(f"tool_error_mm/{arm}", 1000.0 * float(_dist(target, reached)))
-            for name, q in zip(names, executor.data.qpos[qadr], strict=True):
-                recorder.log_scalar(f"joints/{name}", float(q))
-            recorder.log_marker(
-                f"ik_target/{arm}", list(target), label=f"{arm} IK target", buffered=True
-            )
-            recorder.log_marker(
-                f"tool/{arm}", list(reached), label=f"{arm} tool (reached)", buffered=True
-            )
+            reached = site_xpos[site]
+            recorder.log_scalar(error_name, 1000.0 * float(_dist(target, reached)))
+            for name, q in zip(joint_names, qpos[qadr].tolist(), strict=True):
+                recorder.log_scalar(name, q)
+            recorder.log_marker(target_name, list(target), label=target_label, buffered=True)
+            recorder.log_marker(tool_name, list(reached), label=tool_label, buffered=True)
 
     board: dict[str, Any] = {}
 

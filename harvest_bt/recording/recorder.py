@@ -109,6 +109,9 @@ class Recorder(BaseRecorder):
         self._snapshot: TreeSnapshot | None = None
         self._last_codes: list[int] | None = None
         self._lanes_styled: set[str] = set()
+        # Entity paths of the marker and metric names logged so far (a name is checked
+        # and joined once, not on every row).
+        self._paths: dict[tuple[Any, str], str] = {}
 
     @classmethod
     def create(
@@ -225,6 +228,14 @@ class Recorder(BaseRecorder):
     def _times(self) -> tuple[int, float]:
         """(tick, sim time) of a buffered row: 0 on a timeline not set yet."""
         return (self._tick or 0, self._sim or 0.0)
+
+    def _path(self, make: Any, name: str) -> str:
+        """``make(name)`` (an entity path function of ``entities``), cached per name."""
+        key = (make, name)
+        path = self._paths.get(key)
+        if path is None:
+            path = self._paths[key] = make(name)
+        return path
 
     def _maybe_flush(self) -> None:
         now = time.monotonic()
@@ -407,7 +418,7 @@ class Recorder(BaseRecorder):
         period, or at :meth:`flush`), for a marker logged every few ticks (one
         ``Points3D`` logged at once costs ~0.4 ms).
         """
-        path = ep.marker_path(name)
+        path = self._path(ep.marker_path, name)
         p = _point(point, path)
         if buffered:
             if self._closed:
@@ -568,7 +579,7 @@ class Recorder(BaseRecorder):
 
         Buffered like poses: sent within the flush period, or at :meth:`flush`.
         """
-        path = ep.metric_path(name)
+        path = self._path(ep.metric_path, name)
         if type(value) is float:  # the common case: one number, nothing to convert
             if self._closed:
                 raise RecordingError(f"{path}: the recorder is closed", where=path)
