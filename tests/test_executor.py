@@ -814,3 +814,41 @@ def test_transit_planner_runs_a_repeated_start_once():
     assert solved.count(home) == 1, solved.count(home)  # each IK run starts with a solve
     assert plan is not None and plan.start not in ("current", "home"), plan
     assert np.array_equal(plan.q, plan_transit(ex, "right", *pose).q)  # deterministic
+
+
+def test_transit_planner_follows_a_failed_approach_once(monkeypatch):
+    """Starts that converge to a posture whose straight approach failed skip the approach.
+
+    On hard seed 1 at reset this leaf pre-grasp pose is reached by five starts at one
+    posture (to within 1e-9 rad) whose straight approach then drifts off; the approach
+    is followed once, and the plan (none) is the same as with every approach followed.
+    """
+    import primitives.executor.planner as planner
+    from harvest_bt.episode import MujocoWorld
+
+    pose = (
+        np.array([0.4265, -0.117, 1.398]),
+        np.array([0.3696, -0.4278, -0.5846, -0.5819]),
+        np.array([0.4357, 0.0225, 1.3911]),
+    )
+    runs = {}
+    converge = planner._converge
+    for label, same in (("skip", planner.APPROACH_SAME_POSTURE_RAD), ("all", -1.0)):
+        ex = MujocoWorld(1, "hard").executor
+        monkeypatch.setattr(planner, "APPROACH_SAME_POSTURE_RAD", same)
+        approaches: list[bytes] = []
+
+        def counting(ex_, arm, q, target, quat, iterations, converge=converge, log=approaches):
+            if iterations == planner.APPROACH_ITERATIONS:
+                log.append(np.round(q[ex_.ik.arms[arm].qadr], 6).tobytes())
+            return converge(ex_, arm, q, target, quat, iterations)
+
+        monkeypatch.setattr(planner, "_converge", counting)
+        runs[label] = (planner.plan_transit(ex, "right", *pose), approaches)
+    (skip_plan, skip_runs), (all_plan, all_runs) = runs["skip"], runs["all"]
+    assert skip_plan is None and all_plan is None
+    n = planner.APPROACH_SAMPLES
+    assert len(all_runs) >= 3 * n, len(all_runs)  # the same approach followed again and again
+    assert len(skip_runs) < len(all_runs)
+    firsts = skip_runs[::n]  # each followed approach's first sub-target starts at its posture
+    assert len(firsts) == len(set(firsts)), "an approach followed twice from one posture"

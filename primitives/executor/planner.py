@@ -45,6 +45,11 @@ APPROACH_SAMPLES: int = 4
 APPROACH_ITERATIONS: int = 15
 #: Largest joint travel [rad] the straight approach may need (more is a wrist flip).
 APPROACH_MAX_JOINT_TRAVEL_RAD: float = 1.2
+#: Starts often converge to the same posture (measured on hard scenes: five of seven
+#: starts to within 1e-9 rad). A posture within this of one whose straight approach
+#: already failed [rad, every arm joint] is not followed again: it would fail the same
+#: way (its tool starts within ~1e-7 m of the failed one's).
+APPROACH_SAME_POSTURE_RAD: float = 1e-7
 #: Via poses tried when no straight joint path is clear: (world x [m], height above
 #: the pre-grasp pose [m]), pulled back towards the robot out of the hanging trusses,
 VIA_POSES: tuple[tuple[float, float], ...] = ((0.22, 0.0), (0.22, 0.10), (0.30, 0.10))
@@ -211,6 +216,7 @@ def plan_transit(
     # first step absorbs), would repeat its plan, which sorts after the earlier one and
     # is never the one returned; such a start is skipped.
     tried: set[bytes] = set()
+    approach_failed: list[np.ndarray] = []  # postures whose straight approach failed
     for name, q0 in starts:
         q = base_q.copy()
         q[qa] = np.clip(q0, idx.lower, idx.upper)
@@ -231,6 +237,11 @@ def plan_transit(
         if not _clear(ex, scratch, arm, PLAN_CLEARANCE_M) or _near_limit(idx, q[qa]):
             continue
         if approach_to is not None:
+            if any(
+                float(np.max(np.abs(q[qa] - f))) <= APPROACH_SAME_POSTURE_RAD
+                for f in approach_failed
+            ):
+                continue
             # The straight approach from here must converge too (no wrist flip, no
             # joint limit on the way): follow it offline in short steps.
             qf = q.copy()
@@ -245,6 +256,7 @@ def plan_transit(
                 or moved > APPROACH_MAX_JOINT_TRAVEL_RAD
                 or _near_limit(idx, qf[qa])
             ):
+                approach_failed.append(q[qa].copy())
                 continue
         path_clear = _path_clear(ex, arm, base_q, q_now, q[qa])
         found.append(TransitPlan(q[qa].copy(), name, err, path_clear))
