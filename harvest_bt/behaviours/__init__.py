@@ -17,7 +17,7 @@ from harvest_bt.behaviours.errors import (
     SetupError,
 )
 from harvest_bt.behaviours.grasp_leaf import GraspLeaf
-from harvest_bt.behaviours.home import Home, HomeIfAway, clear_view, home_both
+from harvest_bt.behaviours.home import Home, HomeIfAway, HomeInBackground, clear_view, home_both
 from harvest_bt.behaviours.idioms import copick_loop, cut_only, harvest_row, leaf_attempt
 from harvest_bt.behaviours.leaf_loop import LeafLoop
 from harvest_bt.behaviours.move_base import MoveBase
@@ -62,6 +62,7 @@ __all__ = [
     "SimClock",
     "SimTimeout",
     "HomeIfAway",
+    "HomeInBackground",
     "TreeRuntime",
     "build_tree",
     "clear_view",

@@ -57,6 +57,9 @@ class ArmState:
         waiting_on: Handle being waited on while stopping or retracting.
         queue: Retraction primitives not yet sent.
         last_reason: Why the last retraction started (for messages).
+        label: Node name the retraction's primitives are sent under.
+        background: The retraction is a branch's own way home (:meth:`ArmRegistry.send_home`),
+            not a failure's.
     """
 
     owner: str | None = None
@@ -64,6 +67,8 @@ class ArmState:
     waiting_on: Any = None
     queue: list[dict[str, Any]] = field(default_factory=list)
     last_reason: str = ""
+    label: str = ""
+    background: bool = False
 
 
 class ArmRegistry:
@@ -136,6 +141,14 @@ class ArmRegistry:
                 self.channel.cancel(handle)
             return
         if state.phase in ("stopping", "retracting"):
+            if state.background and owner is None:
+                # The guard stopped everything, a way home included: home again once
+                # the stopped primitive has ended.
+                state.background = False
+                state.label = f"Retract[{arm}]"
+                state.queue = list(self.retract_plan(arm, self._holding(arm)))
+                state.last_reason = reason
+                self.retractions.append((arm, reason))
             return
         if handle is not None:
             self.channel.cancel(handle)
@@ -145,8 +158,40 @@ class ArmRegistry:
         state.waiting_on = handle
         state.queue = list(self.retract_plan(arm, holding))
         state.last_reason = reason
+        state.label = f"Retract[{arm}]"
+        state.background = False
         self.retractions.append((arm, reason))
         self.service()
+
+    def send_home(self, arm: str, owner: str, label: str) -> bool:
+        """Send the held, idle arm home and give it up: free once it is there.
+
+        The branch goes on at once (the arm is not its any more); a node that needs the
+        arm waits, as for a retraction, until it is home. Not a retraction: nothing
+        failed, nothing is cancelled, :attr:`retractions` is unchanged.
+
+        Args:
+            arm: ``left`` or ``right``.
+            owner: The branch holding the arm.
+            label: Node name the ``home`` is sent under (the report's ``node``).
+
+        Returns:
+            False (nothing sent) unless ``owner`` holds the arm and nothing runs on it.
+        """
+        state = self._state(arm)
+        if not (state.phase == "held" and state.owner == owner):
+            return False
+        if self._arm_busy_in_executor(arm) is not None:
+            return False
+        state.owner = None
+        state.phase = "stopping"
+        state.waiting_on = None
+        state.queue = list(self.retract_plan(arm, self._holding(arm)))
+        state.last_reason = f"{label}: on its way home"
+        state.label = label
+        state.background = True
+        self.service()
+        return True
 
     def retract_all(self, reason: str) -> None:
         """Cancel everything running and retract both arms (the safety guard's stop)."""
@@ -194,10 +239,13 @@ class ArmRegistry:
                     break
                 if not state.queue:
                     state.phase = "free"
+                    state.background = False
                     break
                 primitive = state.queue.pop(0)
                 state.phase = "retracting"
                 try:
-                    state.waiting_on = self.channel.send(primitive, node=f"Retract[{arm}]")
+                    state.waiting_on = self.channel.send(
+                        primitive, node=state.label or f"Retract[{arm}]"
+                    )
                 except PrimitiveRefusedError:
                     state.waiting_on = None  # refused: nothing moves; try the next

@@ -5,7 +5,11 @@ from __future__ import annotations
 from typing import Any
 
 import py_trees
+from py_trees import common
 
+from harvest_bt.behaviours.arms import ARMS
+from harvest_bt.behaviours.errors import SetupError
+from harvest_bt.behaviours.node import HarvestNode
 from harvest_bt.behaviours.primitive_action import PrimitiveAction
 
 
@@ -65,3 +69,49 @@ def clear_view(name: str = "Clear view", speed: float = 1.0) -> py_trees.behavio
         ]
     )
     return par
+
+
+class HomeInBackground(HarvestNode):
+    """Send one arm home and succeed at once; the arm is free once it is there.
+
+    The branch does not wait for the arm: the ``home`` runs as the arm registry's
+    (:meth:`~harvest_bt.behaviours.arms.ArmRegistry.send_home`), and any node that
+    wants the arm next (``clear_view``'s :class:`HomeIfAway` included) waits until it
+    is home, as after a retraction. Skipped, as :class:`HomeIfAway` skips, when the
+    arm is known to be home.
+
+    Args:
+        name: Node name; default ``Home[<arm>] (background)``.
+        arm: ``left`` or ``right``.
+    """
+
+    SERVICES = ("clock", "channel", "arms")
+
+    def __init__(self, name: str | None = None, arm: str = "right") -> None:
+        super().__init__(name or f"Home[{arm}] (background)")
+        if arm not in ARMS:
+            raise SetupError(f"{self.name}: unknown arm {arm!r}; valid arms: {list(ARMS)}")
+        self.arm = arm
+        self.owner = f"home-{arm}"
+
+    def update(self) -> common.Status:
+        """SUCCESS once the home is under way (or not needed); RUNNING while the arm is busy."""
+        last = self.service("channel").last_arm_primitive(self.arm)
+        if last is None or last.get("action") == "home":
+            self.feedback_message = f"{self.arm} arm home already"
+            return common.Status.SUCCESS
+        arms = self.service("arms")
+        if not arms.acquire(self.arm, self.owner):
+            self.feedback_message = f"waiting for the {self.arm} arm"
+            return common.Status.RUNNING
+        if not arms.send_home(self.arm, self.owner, self.name):
+            self.feedback_message = f"the {self.arm} arm is still moving"
+            return common.Status.RUNNING
+        self.feedback_message = f"{self.arm} arm on its way home"
+        return common.Status.SUCCESS
+
+    def terminate(self, new_status: common.Status) -> None:
+        """Give back an arm acquired but not yet sent home."""
+        arms = self.services.get("arms")
+        if arms is not None and new_status != common.Status.SUCCESS:
+            arms.release(self.arm, self.owner)
