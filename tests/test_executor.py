@@ -356,7 +356,7 @@ def test_cut_with_a_leaf_between_the_blades_is_blocked():
     assert data.eq_active[model.equality("plant0/truss0/peduncle_weld").id]
 
 
-@pytest.mark.parametrize("how", ["claws_too_wide", "claws_beside_it"])
+@pytest.mark.parametrize("how", ["claws_too_wide", "claws_past_the_peduncle"])
 def test_truss_cut_without_the_claws_around_it_drops(how):
     """The blades cut, but the claws do not close on the peduncle: the truss falls."""
     scene, ex = _default_scene_executor()
@@ -366,13 +366,14 @@ def test_truss_cut_without_the_claws_around_it_drops(how):
     if how == "claws_too_wide":
         cut["grip_width"] = 0.03  # they stop 30 mm apart, the peduncle is 8 mm thick
     else:
-        # Tilt the peduncle axis the blades are turned to by 44 deg about the approach:
-        # still across the blades (cos 0.72), the claws 20 mm behind swing ~14 mm aside.
-        a = np.asarray(cut["cut_axis"], float)
-        z = np.array([1.0, 0.0, 0.0]) - a[0] * a
-        z /= np.linalg.norm(z)
-        t = np.radians(-44.0)
-        cut["cut_axis"] = (a * np.cos(t) + np.cross(z, a) * np.sin(t)).tolist()
+        # The cut 20 mm further along the peduncle, towards the truss: the blades are
+        # still within tolerance of its cuttable span, the claws (on the truss side of
+        # the blades) are past its end. 15 to 25 mm all drop; 10 mm cuts and holds, 30 mm
+        # is outside the blades' tolerance. (Tilting the blades' axis instead, as this
+        # test did before the 2026-12-24 scenes, now has the claws push the peduncle
+        # out of the blades' span first: cut_blocked.)
+        axis = np.asarray(cut["cut_axis"], float)
+        cut["target"] = (np.asarray(cut["target"]) + 0.020 * axis).tolist()
     body = ex.model.body("plant2/truss1").id
     z0 = float(ex.data.xipos[body][2])
     r = _run(ex, ex.submit(cut))

@@ -46,6 +46,18 @@ def _wait_for(path: Path, proc: subprocess.Popen[str], timeout: float = 60.0) ->
         time.sleep(0.1)
 
 
+def _wait_for_line(proc: subprocess.Popen[str], needle: str, timeout: float = 60.0) -> str:
+    """Read the process's stdout until a line containing ``needle``; the lines read."""
+    t0, lines = time.monotonic(), []
+    while True:
+        line = proc.stdout.readline()
+        assert line or proc.poll() is None, "".join(lines) + proc.communicate()[1]
+        lines.append(line)
+        if needle in line:
+            return "".join(lines)
+        assert time.monotonic() - t0 < timeout, f"no line with {needle!r}: {''.join(lines)}"
+
+
 def _interrupt(proc: subprocess.Popen[str], sig: int) -> tuple[int, float, str]:
     t0 = time.monotonic()
     proc.send_signal(sig)
@@ -88,9 +100,12 @@ def test_demo_stops_cleanly(tmp_path, sig):
 def test_execute_stops_cleanly(tmp_path, sig):
     rrd, report = tmp_path / "run.rrd", tmp_path / "run.json"
     proc = _start(tmp_path, "execute", str(EXAMPLE), "--rrd", str(rrd), "--report", str(report))
-    _wait_for(rrd, proc)
-    time.sleep(0.5)  # early in the file (the whole file runs in ~2 s on an idle machine)
+    # The first primitive's result line: early in the file, with 7 of its 8 primitives
+    # to go (the whole file runs in ~3 s on an idle machine, and the .rrd may only grow
+    # at its first flush, so waiting for the file and then a fixed time is a race).
+    first = _wait_for_line(proc, "succeeded")
     rc, took, text = _interrupt(proc, sig)
+    text = first + text
     assert rc == CODES[sig], text
     assert took < PROMPT_S
     assert "Traceback" not in text
