@@ -188,6 +188,52 @@ def test_fast_ik_matches_mink_solve_ik():
         assert np.any(np.abs(fast) > 1e-3)
 
 
+def test_per_step_shortcuts_give_the_same_commands_bit_for_bit():
+    """The per-period reuses change nothing: the moving arms' commands taken from the
+    arrays the last period wrote (not concatenated again), and the tool-step bound's
+    Jacobian taken from the frame task's (not computed again).
+
+    A reference executor has both turned off (its commands copied every period, so
+    they are never the views the cache recognises; its IK recomputes the Jacobian);
+    both run the dual-arm reach and home, and every period's actuator commands match.
+    """
+    executors = [Executor(*robot_only()) for _ in range(2)]
+    ref = executors[1]
+    real_cap = ref.ik._cap_tool_steps
+
+    def cap_recomputing(qp, x, tool_step_max):
+        ref.ik._jac_current = {}
+        return real_cap(qp, x, tool_step_max)
+
+    ref.ik._cap_tool_steps = cap_recomputing
+    targets = {"right": [0.45, -0.25, 1.0], "left": [0.45, 0.25, 1.0]}
+    for action in ("move", "home"):
+        handles = []
+        for ex in executors:
+            handles.append(
+                [
+                    ex.submit(
+                        {"arm": a, "action": "move", "target": p, "approach": [1, 0, 0]}
+                        if action == "move"
+                        else {"arm": a, "action": "home"}
+                    )
+                    for a, p in targets.items()
+                ]
+            )
+        for _ in range(2000):
+            if all(ex.poll(h).done for ex, hs in zip(executors, handles, strict=True) for h in hs):
+                break
+            for ex in executors:
+                ex.step()
+            for a in ref.q_cmd:  # fresh arrays: never the last period's views
+                ref.q_cmd[a] = ref.q_cmd[a].copy()
+                ref.v_cmd[a] = ref.v_cmd[a].copy()
+            assert executors[0].data.ctrl.tobytes() == ref.data.ctrl.tobytes()
+        assert all(executors[0].poll(h).ok for h in handles[0])
+        assert executors[0]._last_cmd is not None  # the reuse ran (both arms moved)
+    assert executors[0].data.qpos.tobytes() == ref.data.qpos.tobytes()
+
+
 @pytest.mark.parametrize("scene", ["robot", "default"])
 def test_collision_candidates_cover_every_pair_in_range(scene):
     """The mj_collision candidate search proposes every watched pair within its detection

@@ -126,6 +126,9 @@ class ArmContext:
         # The joint path's goal minus start, for the path it was computed for.
         self._joint_span: tuple[tuple, np.ndarray] | None = None
         self._fromto = np.empty(6)
+        # The tool site's pose in the simulated data (views, read every period).
+        self._site_xpos = executor.data.site_xpos[self.index.site]
+        self._site_xmat = executor.data.site_xmat[self.index.site]
 
     # -- measurements -------------------------------------------------------------
     @property
@@ -135,11 +138,9 @@ class ArmContext:
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Measured tool-site pose: position [m], quaternion (w, x, y, z)."""
-        d = self.ex.data
-        s = self.index.site
         q = np.empty(4)
-        mujoco.mju_mat2Quat(q, d.site_xmat[s])  # (the row is the contiguous matrix)
-        return d.site_xpos[s].copy(), unit_quat(q)
+        mujoco.mju_mat2Quat(q, self._site_xmat)  # (the row is the contiguous matrix)
+        return self._site_xpos.copy(), unit_quat(q)
 
     def tool_axes(self) -> np.ndarray:
         """Measured tool-site rotation matrix (columns x, y, z) in the world."""

@@ -20,6 +20,7 @@ its command when it comes free.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -78,6 +79,8 @@ TOOL_PLAN_SPEED_FRACTION: float = 0.9
 #: A held arm's command stays within this of its measured joints [rad] (it yields to a
 #: push instead of winding up its servo).
 HOLD_YIELD_RAD: float = 0.05
+
+_NAN = float("nan")
 
 
 class ArmBusyError(HarvestBTError):
@@ -267,6 +270,16 @@ class Executor:
         }
         self._dtcp = np.empty(3)
         self._cmd_qadr = np.concatenate([self.ik.arms[a].qadr for a in ARMS])
+        # Per arm, its joints' qpos addresses as a slice (each arm's are contiguous).
+        self._qslices = [(a, _as_slice(self.ik.arms[a].qadr)) for a in ARMS]
+        if any(sl is None for _, sl in self._qslices):
+            raise ExecutorError("an arm's joints are not contiguous in qpos")
+        self._qslice = dict(self._qslices)
+        # Per arm, the tool site's position in the simulated data (a view).
+        self._tcp_view = {a: data.site_xpos[self.ik.arms[a].site] for a in ARMS}
+        # (moving arms, commands, speeds, and the per-arm views of them) of the last
+        # period in which several arms moved (see _command).
+        self._last_cmd: tuple | None = None
         # Hold everything where it is: the arms' and tools' current commands.
         for a in ARMS:
             data.ctrl[self.ik.arms[a].actuators] = self.q_cmd[a]
@@ -358,13 +371,16 @@ class Executor:
             result = self._results[handle.id]
         except (KeyError, AttributeError):
             raise UnknownHandleError(f"unknown handle {handle!r}") from None
+        if result.status is not Status.RUNNING:  # (not result.done)
+            return result
         run = self._running.get(handle.arm)
-        if not result.done and run is not None and run.handle.id == handle.id:
+        if run is not None and run.handle.id == handle.id:
+            now = self.data.time
             cached = self._poll_cache.get(handle.id)
-            if cached is not None and cached[0] == self.data.time:
+            if cached is not None and cached[0] == now:
                 return cached[1]
             snap = self._snapshot(run, Status.RUNNING, Reason.OK, "")
-            self._poll_cache[handle.id] = (float(self.data.time), snap)
+            self._poll_cache[handle.id] = (float(now), snap)
             return snap
         return result
 
@@ -393,8 +409,10 @@ class Executor:
 
     def step(self) -> None:
         """Advance one control period: actions, IK, actuator commands, physics."""
+        now = float(self.data.time)  # (the actions do not advance it)
+        running = self._running
         for arm in ARMS:
-            run = self._running[arm]
+            run = running[arm]
             if run is None:
                 continue
             try:
@@ -406,7 +424,7 @@ class Executor:
             except HarvestBTError as err:
                 self._finish(arm, Status.FAILED, Reason.INVALID, str(err))
             else:
-                if self.sim_time - run.t0 > run.primitive.timeout_s:
+                if now - run.t0 > run.primitive.timeout_s:
                     run.gen.close()
                     self._finish(arm, Status.FAILED, Reason.TIMEOUT, "timed out")
                     self.stop_arm(arm)
@@ -639,7 +657,7 @@ class Executor:
     def _snapshot(self, run: _Running, status: Status, reason: Reason, detail: str) -> Result:
         arm = run.handle.arm
         ctx = self.ctx[arm]
-        pos_err, ang_err = float("nan"), float("nan")
+        pos_err = ang_err = _NAN
         st = ctx.last_status
         if st is not None and ctx.progress_target is not None:
             pos_err, ang_err = st.position_error_m * 1000.0, st.orientation_error_deg
@@ -647,8 +665,7 @@ class Executor:
             pos_err = abs(self.rail_position() - self.base_goal) * 1000.0
             ang_err = 0.0
         elif run.handle.action == "home":
-            tcp = self.data.site_xpos[self.ik.arms[arm].site]
-            pos_err = _norm(tcp - self._home_tcp(arm)) * 1000.0
+            pos_err = _norm(self._tcp_view[arm] - self._home_tcp(arm)) * 1000.0
         contacts = run.contacts_view
         if contacts is None:
             contacts = run.contacts_view = MappingProxyType(dict(run.contacts))
@@ -657,7 +674,7 @@ class Executor:
             reason,
             pos_err,
             ang_err,
-            self.sim_time - run.t0,
+            float(self.data.time) - run.t0,
             run.path,
             contacts,
             self.holds.held_name(arm),
@@ -695,18 +712,24 @@ class Executor:
         Reaches give the IK a tool target; joint-space paths (home) and stops give it
         a joint step to track: every motion passes the collision and joint limits.
         """
-        now = self.sim_time
+        now = float(self.data.time)
         dt = self.control_dt
         targets: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         steps: dict[str, np.ndarray] = {}
+        moved: list[str] = []
+        q_cmd = self.q_cmd
         for arm in ARMS:
             ctx = self.ctx[arm]
-            stop = self._stopping[arm]
             if ctx.reach is not None:
                 targets[arm] = ctx.reach.ik_target(now + dt)
-            elif ctx.joint_path is not None:
-                steps[arm] = ctx.joint_command(now + dt) - self.q_cmd[arm]
-            elif stop is not None:
+                moved.append(arm)
+                continue
+            if ctx.joint_path is not None:
+                steps[arm] = ctx.joint_command(now + dt) - q_cmd[arm]
+                moved.append(arm)
+                continue
+            stop = self._stopping[arm]
+            if stop is not None:
                 v0, t0, dur = stop
                 tau = min((now + dt - t0) / dur, 1.0)
                 if tau >= 1.0:
@@ -717,11 +740,12 @@ class Executor:
                         self._start(pending)
                 else:
                     steps[arm] = v0 * (1.0 - 3.0 * tau**2 + 2.0 * tau**3) * dt
-        if not targets and not steps:
+                    moved.append(arm)
+        if not moved:
             for arm in ARMS:
                 self._hold_arm(arm)
             return
-        moving = tuple(a for a in ARMS if a in targets or a in steps)
+        moving = tuple(moved)
         b = self._bundles.get(moving)
         if b is None:
             b = self._bundles[moving] = _ArmBundle.of(self, moving)
@@ -731,7 +755,8 @@ class Executor:
         # feasible when physics pushes a passive joint, a leaf hinge, past its range).
         q = self._q_ik
         q[:] = data.qpos
-        q.put(self._cmd_qadr, np.concatenate([self.q_cmd[a] for a in ARMS]))
+        for arm, sl in self._qslices:
+            q[sl] = q_cmd[arm]
         lim = q.take(self._lim_adr)
         np.maximum(lim, self._lim_lo, out=lim)
         np.minimum(lim, self._lim_hi, out=lim)
@@ -739,35 +764,44 @@ class Executor:
         # The compliance rules' step bounds (compliance.step_bounds, in place): the
         # command stays within the tracking bound of the measured joint (``below`` and
         # ``above``, also the clip of the step below) and speeds up gradually.
-        qm = data.qpos.take(b.qadr)
-        q_old = (
-            self.q_cmd[moving[0]]
-            if len(moving) == 1
-            else np.concatenate([self.q_cmd[a] for a in moving])
-        )
+        qm = data.qpos[b.qslice] if b.qslice is not None else data.qpos.take(b.qadr)
+        # The moving arms' commands and speeds in one array each: the arrays the last
+        # period's commands are views of, when the same arms moved then.
+        last = self._last_cmd
+        if len(moving) == 1:
+            q_old, v_old = q_cmd[moving[0]], self.v_cmd[moving[0]]
+        elif (
+            last is not None
+            and last[0] == moving
+            and all(
+                q_cmd[a] is last[3][k] and self.v_cmd[a] is last[4][k] for k, a in enumerate(moving)
+            )
+        ):
+            q_old, v_old = last[1], last[2]
+        else:
+            q_old = np.concatenate([q_cmd[a] for a in moving])
+            v_old = np.concatenate([self.v_cmd[a] for a in moving])
+        # (Array operands where a scalar would do: the same numbers, a cheaper ufunc call.)
         below = qm - b.bound
         below -= q_old
-        np.minimum(below, 0.0, out=below)
+        np.minimum(below, b.zero, out=below)
         above = qm + b.bound
         above -= q_old
-        np.maximum(above, 0.0, out=above)
-        prev = (
-            self.v_cmd[moving[0]]
-            if len(moving) == 1
-            else np.concatenate([self.v_cmd[a] for a in moving])
-        ) * dt
-        lower = np.minimum(prev, 0.0)
+        np.maximum(above, b.zero, out=above)
+        prev = v_old * b.dt
+        lower = np.minimum(prev, b.zero)
         lower -= b.room
         np.maximum(below, lower, out=lower)
-        upper = np.maximum(prev, 0.0, out=prev)
+        upper = np.maximum(prev, b.zero, out=prev)
         upper += b.room
         np.minimum(above, upper, out=upper)
         v = self.ik.driven_velocity(q, targets, steps, (lower, upper), self._tool_step_max)
         self.ik_calls += 1
         self._command_joints(moving, b, v, qm, q_old, below, above)
-        for arm in ARMS:
-            if arm not in moving:
-                self._hold_arm(arm)
+        if len(moving) < len(ARMS):
+            for arm in ARMS:
+                if arm not in moving:
+                    self._hold_arm(arm)
 
     def _hold_arm(self, arm: str) -> None:
         """Commands of an arm that does not move this period: it holds, and yields."""
@@ -780,7 +814,7 @@ class Executor:
         # servo that snaps the joint back at several times its speed limit once the
         # contact lets go (measured 4.4x on a held truss pushed by the other hand).
         data = self.data
-        qm = data.qpos.take(self.ik.arms[arm].qadr)
+        qm = data.qpos[self._qslice[arm]]  # (read only: a view)
         q_cmd = self.q_cmd[arm]
         yielded = np.maximum(q_cmd, qm - HOLD_YIELD_RAD)
         np.minimum(yielded, qm + HOLD_YIELD_RAD, out=yielded)
@@ -824,17 +858,18 @@ class Executor:
         and ``above`` the most the command may move back and on (the tracking bound,
         see :meth:`_command`). Both arms at once when both move.
         """
-        dt = self.control_dt
-        step = v * dt if v is not None else np.zeros(len(b.dofadr))
+        step = v * b.dt if v is not None else np.zeros(len(b.dofadr))
         # A pushed arm slows (compliance.PushGovernor): the joints driven away from
         # their command, all arms' at once; then each arm's governor.
         offset = qm - q_old
         pushed = np.abs(offset) > b.bound
-        if np.count_nonzero(pushed):  # (rare: a joint off its command by more than the bound)
+        any_pushed = np.count_nonzero(pushed)
+        if any_pushed:  # (rare: a joint off its command by more than the bound)
             away = np.sign(offset)
             away *= self.data.qvel.take(b.dofadr)
             pushed &= away > b.push_speed
-        if np.count_nonzero(pushed):
+            any_pushed = np.count_nonzero(pushed)
+        if any_pushed:
             flags = pushed.tolist()
             for k, arm in enumerate(moving):
                 scale = self.push[arm].record(any(flags[6 * k : 6 * k + 6]))
@@ -854,7 +889,7 @@ class Executor:
         np.maximum(q_new, b.lower, out=q_new)
         np.minimum(q_new, b.upper, out=q_new)
         qd = q_new - q_old
-        qd /= dt
+        qd /= b.dt
         # Velocity lead: a position servo trails a joint moving at qd by lead * qd;
         # commanding that much ahead makes the joint track q_new. The servo target
         # changes by at most the speed limit per period (the lead term would otherwise
@@ -874,23 +909,35 @@ class Executor:
         np.maximum(ctrl, b.ctrl_lo, out=ctrl)
         np.minimum(ctrl, b.ctrl_hi, out=ctrl)
         self.data.ctrl.put(b.actuators, ctrl)
-        for k, arm in enumerate(moving):
-            self.q_cmd[arm] = q_new[6 * k : 6 * k + 6]
-            self.v_cmd[arm] = qd[6 * k : 6 * k + 6]
+        if len(moving) == 1:
+            arm = moving[0]
+            self.q_cmd[arm] = q_new
+            self.v_cmd[arm] = qd
             self._v_zero[arm] = False
             self._ctrl_settling[arm] = True  # held next period: the lead is taken off
+            return
+        qs, vs = [], []
+        for k, arm in enumerate(moving):
+            qs.append(q_new[6 * k : 6 * k + 6])
+            vs.append(qd[6 * k : 6 * k + 6])
+            self.q_cmd[arm] = qs[k]
+            self.v_cmd[arm] = vs[k]
+            self._v_zero[arm] = False
+            self._ctrl_settling[arm] = True  # held next period: the lead is taken off
+        self._last_cmd = (moving, q_new, qd, qs, vs)
 
     def _observe(self) -> None:
         events = self.contacts.update(self.data)
+        dtcp = self._dtcp
         for arm in ARMS:
             run = self._running[arm]
             if run is None:
                 continue
-            tcp = self.data.site_xpos[self._sites[arm]]
+            tcp = self._tcp_view[arm]
             last = run.last_tcp
             if last is not None:
-                np.subtract(tcp, last, out=self._dtcp)
-                run.path += _norm(self._dtcp)
+                np.subtract(tcp, last, out=dtcp)
+                run.path += math.sqrt(float(dtcp.dot(dtcp)))  # (vector_norm's)
                 last[:] = tcp  # (the run's own copy, see _start)
             else:
                 run.last_tcp = tcp.copy()
@@ -906,6 +953,7 @@ class _ArmBundle:
 
     Attributes:
         qadr: qpos addresses of their joints.
+        qslice: The same as a slice, where they are contiguous (else None).
         dofadr: dof addresses.
         actuators: Position-actuator ids.
         lower: Joint lower limits [rad].
@@ -922,9 +970,12 @@ class _ArmBundle:
             ``compliance.PushGovernor``).
         window: Servo window around the measured joint [rad] (``compliance.servo_window``
             at the speed limit ``step_max / dt``).
+        zero: Zeros, one per joint.
+        dt: The control period [s], one per joint.
     """
 
     qadr: np.ndarray
+    qslice: slice | None
     dofadr: np.ndarray
     actuators: np.ndarray
     lower: np.ndarray
@@ -937,6 +988,8 @@ class _ArmBundle:
     room: np.ndarray
     push_speed: np.ndarray
     window: np.ndarray
+    zero: np.ndarray
+    dt: np.ndarray
 
     @classmethod
     def of(cls, ex: Executor, arms: tuple[str, ...]) -> _ArmBundle:
@@ -945,8 +998,10 @@ class _ArmBundle:
         step_max = np.concatenate([ex._step_max[a] for a in arms])
         lead = np.concatenate([ex._lead[a] for a in arms])
         speed = step_max / ex.control_dt
+        qadr = np.concatenate([i.qadr for i in idx])
         return cls(
-            qadr=np.concatenate([i.qadr for i in idx]),
+            qadr=qadr,
+            qslice=_as_slice(qadr),
             dofadr=np.concatenate([i.dofadr for i in idx]),
             actuators=np.concatenate([i.actuators for i in idx]),
             lower=np.concatenate([i.lower for i in idx]),
@@ -959,7 +1014,17 @@ class _ArmBundle:
             room=step_max / ACCELERATION_PERIODS,
             push_speed=PUSH_SPEED_FRACTION * speed,
             window=SERVO_WINDOW_LEADS * lead * speed,
+            zero=np.zeros(len(qadr)),
+            dt=np.full(len(qadr), ex.control_dt),
         )
+
+
+def _as_slice(index: np.ndarray) -> slice | None:
+    """``index`` (ascending, step 1) as a slice; None where it is not contiguous."""
+    k = [int(i) for i in index]
+    if not k or k != list(range(k[0], k[0] + len(k))):
+        return None
+    return slice(k[0], k[0] + len(k))
 
 
 def _geom_label(model: mujoco.MjModel, g: int) -> str:

@@ -603,7 +603,7 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
             mujoco.mj_jac(model, data, jac2, None, p2, bodies[g2])
             mujoco.mj_jac(model, data, jac1, None, p1, bodies[g1])
             jac2 -= jac1
-            row = normal @ jac2
+            row = normal.dot(jac2)  # (the product ``@`` gives, without the ufunc's dispatch)
             dmin = sel.dmin_list[i]
             ub.append(self.gain * (dist - dmin) / dt if dist > dmin else 0.0)
             rows.append(row if cols is None else row.take(cols))
@@ -636,6 +636,10 @@ class _DrivenQP:
             (views).
         upper_cols: The simple-bound part of ``upper`` (a view).
         lower_cols: The simple-bound part of ``lower`` (a view).
+        dt: The control period [s], one per column (array operands where a scalar
+            would do: the same numbers, a cheaper ufunc call).
+        posture_w2: The posture cost squared, one per column.
+        cfg_gain: The configuration-limit gain, one per column.
     """
 
     cols: np.ndarray
@@ -656,6 +660,9 @@ class _DrivenQP:
     blocks: dict[str, tuple[np.ndarray, np.ndarray]]
     upper_cols: np.ndarray
     lower_cols: np.ndarray
+    dt: np.ndarray
+    posture_w2: np.ndarray
+    cfg_gain: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -793,7 +800,6 @@ class DualArmIK:
         self._freeze: dict[frozenset[str], mink.DofFreezingTask] = {}
         # Per-dof data of the reduced QP (arm dofs; hinges, so qpos and dof match).
         nv = model.nv
-        self._jac = np.empty((6, nv))
         self._qadr_of_dof = np.zeros(nv, dtype=int)
         self._q_lo = np.full(nv, -np.inf)
         self._q_hi = np.full(nv, np.inf)
@@ -817,6 +823,9 @@ class DualArmIK:
         self._frame = np.empty(7)
         self._target = np.empty(7)
         data = self.configuration.data
+        # Per arm, its own site Jacobian buffer: the tool-step bound
+        # (:meth:`_cap_tool_steps`) reads the translational rows the frame task wrote.
+        self._arm_jac = {arm: np.empty((6, nv)) for arm in ARMS}
         self._frame_views = {
             arm: _FrameViews(
                 site=self.arms[arm].site,
@@ -826,12 +835,19 @@ class DualArmIK:
                 frame_pos=self._frame[4:],
                 target_quat=self._target[:4],
                 target_pos=self._target[4:],
-                jac_pos=self._jac[:3],
-                jac_rot=self._jac[3:],
-                jac_cols=self._jac[:, self._dofs[arm]],
+                jac_pos=self._arm_jac[arm][:3],
+                jac_rot=self._arm_jac[arm][3:],
+                jac_cols=self._arm_jac[arm][:, self._dofs[arm]],
             )
             for arm in ARMS
         }
+        # The arms whose frame task ran in the last solve (their Jacobians are current).
+        self._jac_current: Mapping[str, object] = {}
+        self._jac_site_scratch = np.empty((3, nv))
+        # Per arm, its columns of the translational rows: of its frame task's Jacobian,
+        # and of the scratch one (views).
+        self._arm_jp = {arm: self._arm_jac[arm][:3, self._dofs[arm]] for arm in ARMS}
+        self._scratch_jp = {arm: self._jac_site_scratch[:, self._dofs[arm]] for arm in ARMS}
         self._driven: dict[frozenset[str], _DrivenQP] = {}
         # The collision rows of the last solve (for a re-solve with tool-step rows).
         self._last_rows: tuple[np.ndarray, np.ndarray] = (np.zeros((0, 0)), _NO_BOUNDS)
@@ -880,6 +896,9 @@ class DualArmIK:
                 blocks={a: (hess[o : o + 6, o : o + 6], c[o : o + 6]) for a, o in offsets.items()},
                 upper_cols=upper[: len(cols)],
                 lower_cols=lower[: len(cols)],
+                dt=np.full(len(cols), self.dt),
+                posture_w2=np.full(len(cols), self._posture_w * self._posture_w),
+                cfg_gain=np.full(len(cols), self._cfg_gain),
             )
             self._driven[driven] = qp
         return qp
@@ -896,11 +915,10 @@ class DualArmIK:
         driven: the other arm's columns of its Jacobian are zero).
         """
         task = self.frame_tasks[arm]
-        dofs = self._dofs[arm]
         if _lie is None:  # pragma: no cover - pure-Python mink: its own (slower) path
             task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3(quat), pos))
             wj, we, mu = task.compute_qp_residual(self.configuration)
-            return wj[:, dofs], we, mu
+            return wj[:, self._dofs[arm]], we, mu
         v = self._frame_views[arm]
         frame, target = self._frame, self._target
         xmat = v.xmat
@@ -979,7 +997,7 @@ class DualArmIK:
         qp, x = self._solve_columns(q, targets, joint_steps, None, step_bounds)
         if x is not None and tool_step_max:
             x = self._cap_tool_steps(qp, x, tool_step_max)
-        return None if x is None else x / self.dt
+        return None if x is None else x / qp.dt
 
     def _cap_tool_steps(
         self, qp: _DrivenQP, x: np.ndarray, tool_step_max: Mapping[str, float]
@@ -1002,6 +1020,7 @@ class DualArmIK:
         jacs: dict[str, np.ndarray] = {}
         extra_rows: list[np.ndarray] = []
         extra_ub: list[float] = []
+        current = self._jac_current
         for solves in range(TOOL_STEP_PASSES + 1):
             over: list[tuple[str, float, float]] = []
             for arm, off in qp.offsets.items():
@@ -1010,11 +1029,14 @@ class DualArmIK:
                     continue
                 jp = jacs.get(arm)
                 if jp is None:
-                    full = np.empty((3, self.model.nv))
-                    mujoco.mj_jacSite(self.model, data, full, None, self.arms[arm].site)
-                    jp = jacs[arm] = full[:, self._dofs[arm]].copy()
-                step = jp @ x[off : off + 6]
-                length = math.sqrt(float(step @ step))
+                    if arm in current:  # the frame task's Jacobian, at this same point
+                        jp = jacs[arm] = self._arm_jp[arm].copy()
+                    else:
+                        full = self._jac_site_scratch
+                        mujoco.mj_jacSite(self.model, data, full, None, self.arms[arm].site)
+                        jp = jacs[arm] = self._scratch_jp[arm].copy()
+                step = jp.dot(x[off : off + 6])  # (as ``@``: the same BLAS product)
+                length = math.sqrt(float(step.dot(step)))
                 if length > limit * (1.0 + 1e-9):
                     over.append((arm, length, limit))
                     row = np.zeros(len(qp.cols))
@@ -1073,6 +1095,7 @@ class DualArmIK:
             j, e, m = self._arm_frame_residual(arm, pos, quat)
             residuals.append((arm, j, e))
             mu += m
+        self._jac_current = targets if _lie is not None else {}
         # Posture task (identity Jacobian on the driven dofs; hinges, so q - q*), the
         # damping, then each arm's block of its frame task or joint step (written into
         # the driven set's buffers and their per-arm views: no array is allocated).
@@ -1081,11 +1104,11 @@ class DualArmIK:
         hess, c, blocks = qp.hess, qp.c, qp.blocks
         np.multiply(qp.eye, p2 + IK_DAMPING + mu, out=hess)
         np.subtract(qc, qp.posture, out=c)
-        c *= p2
+        c *= qp.posture_w2  # (p2)
         for arm, j, e in residuals:
             h_arm, c_arm = blocks[arm]
             h_arm += j.T @ j
-            c_arm -= e @ j
+            c_arm -= e.dot(j)  # (as ``@``)
         w2 = _JOINT_STEP_W2
         for arm, step in joint_steps.items():
             h_arm, c_arm = blocks[arm]
@@ -1094,14 +1117,13 @@ class DualArmIK:
         # Configuration limit (mink's gain) and velocity limit as simple bounds on dq,
         # then the collision rows' bounds (buffers of the driven set; daqp copies them).
         n = len(qp.cols)
-        gain = self._cfg_gain
         upper = qp.upper_cols
         lower = qp.lower_cols
         np.subtract(qp.q_hi, qc, out=upper)
-        upper *= gain
+        upper *= qp.cfg_gain  # (gain)
         np.minimum(upper, qp.vmax_dt, out=upper)
         np.subtract(qp.q_lo, qc, out=lower)
-        lower *= gain
+        lower *= qp.cfg_gain
         np.maximum(lower, qp.neg_vmax_dt, out=lower)
         if step_bounds is not None:
             np.maximum(lower, step_bounds[0], out=lower)

@@ -147,6 +147,13 @@ class Reach:
         err = _norm(err_vec)
         ang = math.degrees(quat_angle(goal_q, tool_quat))
         last = self._last_pos
+        elapsed = now - self.t0
+        if elapsed < self._duration:  # following the plan: the speed is not needed yet
+            if last is None:
+                self._last_pos = tool_pos.copy()
+            else:
+                last[:] = tool_pos
+            return _status(False, Reason.OK, err, ang)
         if last is None:
             speed = 0.0
             self._last_pos = tool_pos.copy()
@@ -154,9 +161,6 @@ class Reach:
             np.subtract(tool_pos, last, out=self._delta)
             speed = _norm(self._delta) / self.dt
             last[:] = tool_pos
-        elapsed = now - self.t0
-        if elapsed < self._duration:
-            return _status(False, Reason.OK, err, ang)
         ang_ok = (not self.check_orientation) or ang <= ORIENTATION_TOLERANCE_DEG
         ang_tight = (not self.check_orientation) or ang <= SETTLED_ORIENTATION_DEG
         # Plan over: settle. Integral correction of the steady offset.
