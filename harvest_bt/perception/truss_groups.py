@@ -304,24 +304,23 @@ def fruit_groups(
     # Greedy suppression, largest first: a peak within 0.9 of the larger radius of a
     # kept fruit is that fruit's (squared distances, hypot within rounding of the limit).
     # Peaks too small for their blob's depth are dropped first (they never suppress).
-    keep = np.empty((3, len(cand_u)))
+    # Plain floats, kept fruit in order: a peak is mostly suppressed by one of the first
+    # (largest) fruit, and a few scalar steps cost less than array ones per peak.
     for u, v, r, lab in zip(cand_u, cand_v, cand_r, cand_l, strict=True):
         bi = blob_of.get(int(lab))
         if bi is None or r < c.fruit_min_radius_m * s_px[bi]:
             continue
         u, v = float(u), float(v)
-        k = len(fruits)
-        if k:
-            du, dv = keep[0, :k] - u, keep[1, :k] - v
-            lim = 0.9 * np.maximum(keep[2, :k], r)
+        for ku, kv, kr, _ in fruits:
+            du, dv = ku - u, kv - v
+            lim = 0.9 * (kr if kr > r else r)
             d2, l2 = du * du + dv * dv, lim * lim
-            if (d2 < l2 * (1.0 - 1e-9)).any():
-                continue
-            amb = d2 <= l2 * (1.0 + 1e-9)
-            if amb.any() and (np.hypot(du[amb], dv[amb]) < lim[amb]).any():
-                continue
-        keep[:, k] = (u, v, r)
-        fruits.append((u, v, r, bi))
+            if d2 < l2 * (1.0 - 1e-9) or (
+                d2 <= l2 * (1.0 + 1e-9) and float(np.hypot(du, dv)) < lim
+            ):
+                break
+        else:
+            fruits.append((u, v, r, bi))
     centres = []
     for u, v, r, bi in fruits:
         win = depth[int(v) - 1 : int(v) + 2, int(u) - 1 : int(u) + 2]
