@@ -547,3 +547,45 @@ def test_a_release_that_does_not_open_backs_the_hand_off_and_releases_again():
     back = hand[i + 1]["json"]["target"]
     assert back == pytest.approx([lift[0] - RELEASE_BACK_M, lift[1], lift[2]])
     assert not blackboard.read("holding_leaf")
+
+
+def test_cut_short_with_the_leaf_held_moves_the_cutter_away_from_the_hand_first():
+    # the cut ends short beside the hand: the cutter moves away from the hand (never
+    # towards the plant) before it fails and retracts; the hand keeps the leaf up, still,
+    # until the cutter is home, then lets go and goes home; the cut with the hand away
+    # harvests
+    from harvest_bt.behaviours.cut_and_grip import AWAY_FROM_HAND_M
+
+    rt, world, ex, per = fake_runtime([[0.6]], script={"cut_and_grip": ["collision"]})
+    assert rt.run(max_sim_time=120)
+    assert outcome().outcome == "harvested"
+    sent = rt.channel.sent
+    cut = next(r for r in sent if r.json["action"] == "cut_and_grip")
+    i = sent.index(cut)
+    left = [r for r in sent[i + 1 :] if r.arm == "left"]
+    away, home = left[0], left[1]
+    assert (away.node, away.json["action"]) == ("CutAndGrip", "move")
+    assert (home.node, home.json["action"]) == ("Retract[left]", "home")
+    hand = [r.json["target"] for r in sent[:i] if r.arm == "right" and "target" in r.json][-1]
+    c, a = cut.json["target"], away.json["target"]
+    off = [p - q for p, q in zip(a, c, strict=True)]
+    assert sum(d * d for d in off) ** 0.5 == pytest.approx(AWAY_FROM_HAND_M, abs=1e-4)
+    assert off[0] <= 0.0  # not towards the plant
+    dist = [sum((p - q) ** 2 for p, q in zip(x, hand, strict=True)) ** 0.5 for x in (c, a)]
+    assert dist[1] > dist[0] + 0.9 * AWAY_FROM_HAND_M  # straight away from the hand
+    # the cut's own reason stands (not the move's): the let-go branch ran after it
+    release = next(r for r in sent if r.node == "ReleaseLeaf (for the cutter)")
+    assert release.sim_time >= home.sim_time + home.result.sim_duration_s - 1e-9
+    assert sent.index(release) > sent.index(home)
+
+
+def test_a_cut_failure_with_no_leaf_held_does_not_move_the_cutter_away():
+    from harvest_bt.behaviours.cut_and_grip import CutAndGrip
+
+    rt, world, ex, per = fake_runtime([[0.0]], script={"cut_and_grip": ["collision"] * 4})
+    assert rt.run(max_sim_time=120)
+    assert outcome().reason == "collision"
+    moves = [r for r in rt.channel.sent if r.arm == "left" and r.json["action"] == "move"]
+    assert moves == []
+    with pytest.raises(Exception, match="away_from_hand_m"):
+        CutAndGrip(away_from_hand_m=-0.1)

@@ -85,3 +85,17 @@ def test_release_away_from_the_other_arm_opens_fully():
     r = _run(ex, ex.submit({"arm": "right", "action": "release"}))
     assert r.ok, r
     assert abs(data.actuator_length[ex.actuator_id("right/grip")] - 0.08) < 1e-3
+
+
+def test_release_of_a_tool_already_wider_than_asked_has_let_go():
+    # a held leaf can push the hand's pads apart past the asked opening (colour moderate
+    # seed 48: 98 mm); such a release has let go at once, it does not close the fingers
+    # down to the asked width nor time out waiting to get there
+    model, data = robot_only()
+    ex = Executor(model, data)
+    _settle_tool(ex, "right/grip", 0.08)
+    h = ex.submit({"arm": "right", "action": "release", "grip_width": 0.05})
+    r = _run(ex, h)
+    assert r.ok, r
+    assert r.sim_duration_s <= 2 * ex.control_dt + 1e-9, r.sim_duration_s
+    assert data.actuator_length[ex.actuator_id("right/grip")] > 0.075

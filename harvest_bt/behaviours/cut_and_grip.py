@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from typing import Any, Literal
 
+from py_trees import common
+
 from harvest_bt.approach.primitive_fields import approach_fields
 from harvest_bt.approach.strategy import STRATEGIES, ApproachChoice
 from harvest_bt.behaviours.clear_view import VIEW_WAIT_S, moving_arms
@@ -42,6 +44,14 @@ MIN_BASE_MOVE_M = 0.01
 #: hard seeds 0-49 that failed at ecd62d4: 5-15 mm off in height, 0-7 mm sideways for
 #: most; at 12 mm steps seed 20's 6 + 6 mm fell between the tries).
 BLOCKED_CUT_STEP_M = 1.25 * CUT_TOLERANCE_M
+#: When a cut with the leaf held ends short beside the hand, the cutter first moves
+#: this far away from the hand (in Cartesian space, never towards the plant) before
+#: the cut fails and the arms retract [m]. The held leaf the cutter pushed drags the
+#: hand to within millimetres of it while the reach stalls (colour moderate seeds 6
+#: and 25: cutter-hand 19 -> 2 mm over 1.5 s); a release or a retraction from there
+#: touched the hand (``arm-arm contact``), and so did backing out along the cut's
+#: approach, which points back at the hand.
+AWAY_FROM_HAND_M = 0.05
 
 
 class CutAndGrip(PrimitiveAction, PerceivingNode):
@@ -107,6 +117,13 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         home_between_blocked: Home the cutter between blocked-cut tries. False (the
             default): the next try's reach starts where the blocked one ended (back out
             to its pre-cut pose, then in), ~3 s a try instead of ~6.5 s with the home.
+        away_from_hand_m: When the cut ends with the leaf held and no try left, after a
+            reach that ended short (``collision``, ``ik_stalled``, ``unreachable``) or
+            ``cut_blocked`` with the truss end of the peduncle towards the cutter (the
+            failures :class:`~harvest_bt.behaviours.cut_through.LetGoIfBlocked` lets
+            go after), first ``move`` the cutter this far away from the hand
+            (:data:`AWAY_FROM_HAND_M`; along hand -> cutter, its part towards the plant
+            dropped), then fail with the cut's reason. 0: fail at once.
     """
 
     #: Reach failures after which another approach is tried.
@@ -132,8 +149,15 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         blocked_retries: int = 6,
         sure_blocked_retries: int = 2,
         home_between_blocked: bool = False,
+        away_from_hand_m: float = AWAY_FROM_HAND_M,
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
+        if not away_from_hand_m >= 0.0:
+            raise SetupError(
+                f"{self.name}: away_from_hand_m must be >= 0 [m], got {away_from_hand_m!r}"
+            )
+        self.away_from_hand_m = float(away_from_hand_m)
+        self._away_failure: tuple[str, str, str] | None = None
         for label, count in (
             ("blocked_retries", blocked_retries),
             ("sure_blocked_retries", sure_blocked_retries),
@@ -255,7 +279,63 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         """Start afresh: no wait for a clear view under way."""
         self._view_since = None
         self._view_waiting = False
+        self._away_failure = None
         super().initialise()
+
+    def update(self) -> common.Status:
+        """As :meth:`PrimitiveAction.update`; after a move away from the hand, the cut's failure."""
+        status = super().update()
+        if self._away_failure is not None and status != common.Status.RUNNING:
+            outcome, reason, message = self._away_failure
+            self._away_failure = None
+            return self.fail(outcome, reason, message)
+        return status
+
+    def _away_from_hand(self, primitive: dict[str, Any], result: Any) -> list[dict[str, Any]]:
+        """A ``move`` of the cutter away from the hand holding the leaf, or nothing.
+
+        The cutter's and the hand's positions are their commanded tool positions when
+        the executor tells them, else the cut's target and the hand's last target.
+        """
+        if self.away_from_hand_m <= 0.0 or not self.bb.holding_leaf:
+            return []
+        reason = str(result.reason)
+        if not (reason in self.RETRY_REASONS or (reason == "cut_blocked" and self._towards_cutter)):
+            return []
+        channel = self.service("channel")
+        pose = getattr(channel.executor, "commanded_tool_pose", None)
+        cutter = hand = None
+        if callable(pose):
+            cutter = [float(c) for c in pose(self.arm)[0]]
+            hand = [float(c) for c in pose("right" if self.arm == "left" else "left")[0]]
+        else:
+            other = "right" if self.arm == "left" else "left"
+            targets = [
+                r.json["target"]
+                for r in channel.sent
+                if r.arm == other
+                and isinstance(r.json.get("target"), list)
+                and r.json.get("frame", "world") == "world"
+            ]
+            if targets and isinstance(primitive.get("target"), list):
+                cutter = [float(c) for c in primitive["target"]]
+                hand = [float(c) for c in targets[-1]]
+        if cutter is None or hand is None:
+            return []
+        away = [c - h for c, h in zip(cutter, hand, strict=True)]
+        away[0] = min(away[0], 0.0)  # never towards the plant
+        norm = math.sqrt(sum(c * c for c in away))
+        if norm < 1e-6:
+            return []
+        step = self.away_from_hand_m / norm
+        target = [round(c + step * a, 5) for c, a in zip(cutter, away, strict=True)]
+        detail = getattr(result, "detail", "") or ""
+        message = f"{self.arm} {primitive.get('action', '?')}: {reason}" + (
+            f" ({detail})" if detail else ""
+        )
+        self._away_failure = (self.outcome_for(reason), reason, message)
+        self.feedback_message = f"cut {reason} beside the hand: moving away"
+        return [{"arm": self.arm, "action": "move", "target": target, "speed": self.speed}]
 
     def _start(self) -> None:
         """Plan; while :meth:`plan` waits for a clear view, plan again on a later tick."""
@@ -406,7 +486,10 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         """After a reach that ended short, home the cutter and try the next approach.
 
         A failed base move for a backhand cut: the inward cut from where the base is.
+        A cut with the leaf held and no try left: the move away from the hand first.
         """
+        if self._away_failure is not None:
+            return []  # the move away from the hand ended: the cut's failure stands
         if primitive.get("action") == "move_base":
             rail_now = getattr(self.service("channel").executor, "rail_position", None)
             if callable(rail_now):
@@ -431,9 +514,9 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             # other approaches failed every time measured (16 seeds x 2 classes x 2
             # perceivers: 0 of 24 retries, ~7 s each); the hand lets go instead and the
             # cut comes backhand (LetGoIfBlocked, then CutAndGrip with backhand_base).
-            return []
+            return self._away_from_hand(primitive, result)
         if str(result.reason) not in self.RETRY_REASONS or not self._alternatives:
-            return []
+            return self._away_from_hand(primitive, result)
         nxt = self._alternatives.pop(0)
         self.feedback_message = f"cut reach {result.reason}; trying approach {nxt['approach']}"
         return [{"arm": self.arm, "action": "home", "speed": self.speed}, nxt]

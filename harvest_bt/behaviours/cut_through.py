@@ -92,3 +92,33 @@ class LetGoIfBlocked(HarvestNode):
             return common.Status.FAILURE
         self.feedback_message = f"cut ended {reason} with the leaf held: letting go"
         return common.Status.SUCCESS
+
+
+class WaitForRetraction(HarvestNode):
+    """RUNNING while ``arm`` is stopping or retracting; then SUCCESS.
+
+    In "let go and cut" the hand and the cutter stand crossed beside the cut point (the
+    hand came in from the -y side, the cutter from +y), so their retractions home pass
+    each other: run together they touched (colour moderate seed 36 after the cutter
+    moved away from the hand; seed 6 when the hand let go beside the cutter as it
+    started back). The hand keeps the leaf up, still, until the cutter is home.
+
+    Args:
+        name: Node name.
+        arm: The arm whose retraction is waited for (the cutter, ``left``).
+    """
+
+    SERVICES = ("clock", "arms")
+
+    def __init__(self, name: str | None = None, arm: str = "left") -> None:
+        super().__init__(name)
+        self.arm = arm
+
+    def update(self) -> common.Status:
+        """RUNNING while the arm retracts."""
+        phase = self.service("arms").phase(self.arm)
+        if phase in ("stopping", "retracting"):
+            self.feedback_message = f"waiting for the {self.arm} arm ({phase})"
+            return common.Status.RUNNING
+        self.feedback_message = f"{self.arm} arm {phase}"
+        return common.Status.SUCCESS

@@ -16,7 +16,7 @@ import py_trees
 
 from harvest_bt.behaviours.clock import SimTimeout
 from harvest_bt.behaviours.cut_and_grip import CutAndGrip, CutSource
-from harvest_bt.behaviours.cut_through import CutThrough, LetGoIfBlocked
+from harvest_bt.behaviours.cut_through import CutThrough, LetGoIfBlocked, WaitForRetraction
 from harvest_bt.behaviours.grasp_leaf import GraspLeaf, HomeAfterBackOff
 from harvest_bt.behaviours.home import HomeIfAway, clear_view
 from harvest_bt.behaviours.leaf_loop import LeafLoop
@@ -149,6 +149,7 @@ def copick_loop(
         again.add_children(
             [
                 LetGoIfBlocked(),
+                WaitForRetraction(name="Cutter home first", arm="left"),
                 ReleaseLeaf(name="ReleaseLeaf (for the cutter)"),
                 HomeIfAway(name="Hand out of the way", arm="right"),
                 CutAndGrip(

@@ -205,7 +205,7 @@ class ArmContext:
         opening: it ends there once open :data:`LET_GO_OPENING_M` or more, else waits
         for the pair to clear and opens on (the time paused, up to
         :data:`TOOL_CLEARANCE_WAIT_S`, does not count against ``timeout`` [s]). Yields
-        once per period; returns ``(ok, "")`` once within 1 mm of ``width``, or at the
+        once per period; returns ``(ok, "")`` once within 1 mm of ``width`` or wider, or at the
         end when it opened :data:`LET_GO_OPENING_M` or more (it let go);
         ``(collision, the near pair)`` when a pair kept it from opening that far;
         ``(timeout, ...)`` otherwise.
@@ -216,7 +216,10 @@ class ArmContext:
         near = ""
         while True:
             opened = self.tool_width(actuator)
-            if abs(opened - width) < 1e-3:
+            if opened > width - 1e-3:
+                # Open to ``width``, or wider: a held leaf can push the pads apart past
+                # the asked opening (colour moderate seed 48: 98 mm of an 80 mm range);
+                # nothing is pinched, the tool has let go.
                 return Reason.OK, ""
             if self.now >= end + waited - 1e-9:
                 break
