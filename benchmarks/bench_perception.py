@@ -52,6 +52,8 @@ import cv2  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+import harvest_bt.perception.color as color_module  # noqa: E402
+import harvest_bt.perception.truss_groups as truss_groups  # noqa: E402
 from harvest_bt.perception import ColorPerceiver, Observation, PerceptionError  # noqa: E402
 from harvest_bt.perception.oracle import OCCLUDED_RATIO, OraclePerceiver  # noqa: E402
 from harvest_bt.scene import DIFFICULTIES, SceneError, generate  # noqa: E402
@@ -139,6 +141,73 @@ def match_by_pixels(refs, trusses, seg, owner: dict[int, str]) -> dict[str, obje
     return out
 
 
+class TrueGroups:
+    """``--true-groups``: the colour perceiver's fruit grouped by their true truss.
+
+    A bench-only stand-in, to tell grouping errors from cut-point errors: inside the
+    context, ``fruit_groups`` (as ``find_trusses`` calls it) gives each fruit peak the
+    truss whose fruit pixels (segmentation render of the frame, every truss ripe or not)
+    are the most in a 5 x 5 window at the peak (fruit without one stay alone), and the
+    truss_groups steps that split and join clusters (``split_by_lines``, the rachis
+    split, ``join_collinear``) do nothing else. Everything else (fruit peaks, pixels to
+    trusses, all questions) runs as it is. ``frames`` maps ``id(obs)`` to the frame's
+    per-pixel truss index (-1 off fruit).
+    """
+
+    def __init__(self) -> None:
+        self.frames: dict[int, tuple[Observation, np.ndarray]] = {}
+        self._now: tuple[Observation, np.ndarray] | None = None
+
+    def __enter__(self) -> TrueGroups:
+        self._saved = (
+            color_module.fruit_groups,
+            truss_groups.split_by_lines,
+            truss_groups._split_fruit_by_rachis,
+            truss_groups.join_collinear,
+        )
+        inner = color_module.fruit_groups
+
+        def fruit_groups(cfg, obs, *a, **k):
+            self._now = self.frames[id(obs)]
+            return inner(cfg, obs, *a, **k)
+
+        color_module.fruit_groups = fruit_groups
+        truss_groups.split_by_lines = self._owners
+        truss_groups._split_fruit_by_rachis = lambda cfg, fruits, of, *a, **k: of
+        truss_groups.join_collinear = lambda cfg, centres, of: of
+        return self
+
+    def __exit__(self, *exc) -> None:
+        (
+            color_module.fruit_groups,
+            truss_groups.split_by_lines,
+            truss_groups._split_fruit_by_rachis,
+            truss_groups.join_collinear,
+        ) = self._saved
+
+    def _owners(self, cfg, centres, truss_of_fruit) -> list[int]:
+        assert self._now is not None
+        obs, own = self._now
+        out = []
+        for i, c in enumerate(centres):
+            u, v, _ = obs.world_to_pixel(c)
+            u, v = int(round(u)), int(round(v))
+            w = own[max(0, v - 2) : v + 3, max(0, u - 2) : u + 3].ravel()
+            w = w[w >= 0]
+            # Blobs without fruit take keys -1, -2, ... in fruit_groups: keep clear of them.
+            out.append(int(np.bincount(w).argmax()) if w.size else -100000 - i)
+        return out
+
+
+def truss_index(model: mujoco.MjModel, trusses, seg: np.ndarray) -> np.ndarray:
+    """Per pixel of a segmentation render, the index of the truss whose fruit it shows, or -1."""
+    lut = np.full(model.ngeom + 1, -1, np.int32)
+    for k, t in enumerate(trusses):
+        for name in t.fruit_geoms:
+            lut[int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)) + 1] = k
+    return lut[np.clip(seg, -1, model.ngeom - 1) + 1]
+
+
 def _to_segment(p, a, b) -> float:
     """Distance of a point from the segment a-b (any dimension, same units)."""
     p, a, b = (np.asarray(x, float) for x in (p, a, b))
@@ -167,6 +236,7 @@ def run(
     plants: int = 1,
     cold: bool = False,
     match: str = "pixels",
+    true_groups: TrueGroups | None = None,
 ) -> dict:
     rows: dict[str, dict] = {}
     for diff in DIFFICULTIES:
@@ -207,6 +277,8 @@ def run(
             obs = _observe(cam, data, None)
             true_pose = cam.renderer.cam_to_world(data)
             seg, _ = cam.renderer.segmentation(data)
+            if true_groups is not None:
+                true_groups.frames = {id(obs): (obs, truss_index(model, man.trusses, seg))}
 
             def timed(q, fn, *a, lat=r["lat"], cpu=r["cpu"], pcpu=r["pcpu"]):
                 # A perceiver keeps per-frame work between questions on one frame (as the
@@ -241,6 +313,11 @@ def run(
                 opt.geomgroup[LEAF_GROUP] = 0
                 cut_obs_h = _observe(cam, data, opt)
                 seg_h, _ = cam.renderer.segmentation(data, opt)
+                if true_groups is not None:
+                    true_groups.frames[id(cut_obs_h)] = (
+                        cut_obs_h,
+                        truss_index(model, man.trusses, seg_h),
+                    )
                 matches_h = matcher(perceiver.find_trusses(cut_obs_h).trusses, seg_h)
             for t in scored:
                 r["trusses"] += 1
@@ -473,6 +550,12 @@ def main(argv: list[str] | None = None) -> int:
         help="detection to truth: by the truss's fruit pixels in the box, one to one"
         " (default), or the old nearest fruit centre (two truths can share one)",
     )
+    ap.add_argument(
+        "--true-groups",
+        action="store_true",
+        help="colour perceiver: fruit grouped by their true truss (segmentation render),"
+        " to tell grouping errors from cut-point errors (a stand-in: not a perceiver)",
+    )
     ap.add_argument("--json", help="write the summary here")
     ap.add_argument(
         "--worst", type=int, default=0, help="list the N worst cut points per class (3D error)"
@@ -484,7 +567,15 @@ def main(argv: list[str] | None = None) -> int:
         cv2.setNumThreads(args.cv_threads)
     t0 = time.time()
     load0 = os.getloadavg()[0]
-    rows = run(args.seeds, args.perceiver, args.first_seed, args.plants, args.cold, args.match)
+    if args.true_groups and args.perceiver != "color":
+        ap.error("--true-groups is for the colour perceiver")
+    if args.true_groups:
+        with TrueGroups() as tg:
+            rows = run(
+                args.seeds, args.perceiver, args.first_seed, args.plants, args.cold, args.match, tg
+            )
+    else:
+        rows = run(args.seeds, args.perceiver, args.first_seed, args.plants, args.cold, args.match)
     s = summarise(rows)
     s["all"]["load_average_start"] = load0
     s["all"]["cv_threads"] = cv2.getNumThreads()
@@ -492,6 +583,7 @@ def main(argv: list[str] | None = None) -> int:
         f"perceiver {args.perceiver}, {args.seeds} seeds per class, {args.plants} plant(s) per"
         f" scene, noise on, 640x480, answers timed {'cold' if args.cold else 'with the cache'},"
         f" OpenCV threads {cv2.getNumThreads()}, load average {load0:.1f} at the start"
+        + (", fruit grouped by their TRUE truss (--true-groups)" if args.true_groups else "")
     )
     print(table(s))
     for diff in DIFFICULTIES:

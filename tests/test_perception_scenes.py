@@ -313,3 +313,37 @@ def test_color_hard_copick_cut_point_after_leaf_lift(seed, limit_mm):
     # The answer says how far off it may be, and that is not less than it is.
     assert a.evidence["expected_error_m"] >= err, (err, a.evidence)
     assert a.evidence["peduncle_seen"] == (a.source != "stem_prior")
+
+
+def test_benchmark_true_groups_finds_each_truss_of_a_row_and_restores():
+    # bench_perception --true-groups: the colour perceiver's fruit grouped by their true
+    # truss (segmentation render), on a row of three whose two left trusses hang into
+    # each other (easy seed 16: one in front of the other, their fruit interleaved).
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import bench_perception
+
+    import harvest_bt.perception.color as color_module
+    import harvest_bt.perception.truss_groups as truss_groups
+
+    scene = generate(16, "easy", n_plants=3, plant_spacing=0.2)
+    data = scene.make_data()
+    cam = HeadCamera(scene.model, True, np.random.default_rng([16, 1]))
+    obs = bench_perception._observe(cam, data, None)
+    seg, _ = cam.renderer.segmentation(data)
+    ripe = [t for t in scene.manifest.trusses if t.ripeness == "ripe"]
+    owner = bench_perception.fruit_owner(scene.model, ripe)
+    index = bench_perception.truss_index(scene.model, scene.manifest.trusses, seg)
+    # The index marks exactly the pixels of the trusses' fruit geoms.
+    assert set(np.unique(index).tolist()) == {-1, 0, 1, 2}
+    assert ((index >= 0) == np.isin(seg, list(owner))).all()
+    plain = ColorPerceiver().find_trusses(obs).trusses
+    with bench_perception.TrueGroups() as tg:
+        tg.frames = {id(obs): (obs, index)}
+        true = ColorPerceiver().find_trusses(obs).trusses
+    assert color_module.fruit_groups is truss_groups.fruit_groups
+    matched = bench_perception.match_by_pixels(list(true), ripe, seg, owner)
+    assert sorted(matched) == sorted(t.id for t in ripe)
+    assert len({id(r) for r in matched.values()}) == len(ripe)
+    # Outside the context the perceiver is itself again: the same answer as before.
+    again = ColorPerceiver().find_trusses(obs).trusses
+    assert [(r.box, r.position) for r in again] == [(r.box, r.position) for r in plain]
