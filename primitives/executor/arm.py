@@ -126,6 +126,9 @@ class ArmContext:
         # The joint path's goal minus start, for the path it was computed for.
         self._joint_span: tuple[tuple, np.ndarray] | None = None
         self._fromto = np.empty(6)
+        # The tool site's pose in the simulated data (views, read every period).
+        self._site_xpos = executor.data.site_xpos[self.index.site]
+        self._site_xmat = executor.data.site_xmat[self.index.site]
 
     # -- measurements -------------------------------------------------------------
     @property
@@ -135,11 +138,9 @@ class ArmContext:
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Measured tool-site pose: position [m], quaternion (w, x, y, z)."""
-        d = self.ex.data
-        s = self.index.site
         q = np.empty(4)
-        mujoco.mju_mat2Quat(q, d.site_xmat[s])  # (the row is the contiguous matrix)
-        return d.site_xpos[s].copy(), unit_quat(q)
+        mujoco.mju_mat2Quat(q, self._site_xmat)  # (the row is the contiguous matrix)
+        return self._site_xpos.copy(), unit_quat(q)
 
     def tool_axes(self) -> np.ndarray:
         """Measured tool-site rotation matrix (columns x, y, z) in the world."""
@@ -205,7 +206,7 @@ class ArmContext:
         opening: it ends there once open :data:`LET_GO_OPENING_M` or more, else waits
         for the pair to clear and opens on (the time paused, up to
         :data:`TOOL_CLEARANCE_WAIT_S`, does not count against ``timeout`` [s]). Yields
-        once per period; returns ``(ok, "")`` once within 1 mm of ``width``, or at the
+        once per period; returns ``(ok, "")`` once within 1 mm of ``width`` or wider, or at the
         end when it opened :data:`LET_GO_OPENING_M` or more (it let go);
         ``(collision, the near pair)`` when a pair kept it from opening that far;
         ``(timeout, ...)`` otherwise.
@@ -216,7 +217,10 @@ class ArmContext:
         near = ""
         while True:
             opened = self.tool_width(actuator)
-            if abs(opened - width) < 1e-3:
+            if opened > width - 1e-3:
+                # Open to ``width``, or wider: a held leaf can push the pads apart past
+                # the asked opening (colour moderate seed 48: 98 mm of an 80 mm range);
+                # nothing is pinched, the tool has let go.
                 return Reason.OK, ""
             if self.now >= end + waited - 1e-9:
                 break
