@@ -25,6 +25,9 @@ stays near the measured joint, and speeds up by at most its speed limit per
 
 from __future__ import annotations
 
+import math
+import os
+
 import numpy as np
 
 #: Servo window per joint, in leads x speed limit (lead = (kv + damping) / kp) [1].
@@ -44,6 +47,64 @@ PUSH_RECOVER: float = 0.05
 #: out of reach 4 cm for a second) no longer jumps from 0.1x to 0.8x its limit in two
 #: periods, which the servo followed at 1.19x (:func:`step_bounds`) [1].
 ACCELERATION_PERIODS: float = 4.0
+
+
+#: One control period's joint step of a servoed arm joint, as measured: about
+#: ``SERVO_RESPONSE_OFFSET * (target - joint) + SERVO_RESPONSE_VELOCITY * velocity * dt``
+#: per joint (shoulder_pan ... wrist_3; least squares over 12244 contact-free moving
+#: periods of colour copick episodes, both arms; the tool step it predicts through the
+#: Jacobian: measured / predicted median 1.00, p95 1.11 over periods faster than
+#: 0.8 m/s) (:func:`tool_speed_governor`).
+SERVO_RESPONSE_OFFSET = np.array([0.380, 0.461, 0.873, 0.623, 0.657, 0.984])
+SERVO_RESPONSE_VELOCITY = np.array([0.156, 0.133, 0.041, 0.247, 0.289, -0.179])
+#: The tool speed the governor keeps the predicted step under [m/s] ...
+GOVERNOR_SPEED_M_S: float = float(os.environ.get("TS_V", "0.9"))
+#: ... by shrinking the servo offsets to this fraction of themselves at least [1].
+GOVERNOR_MIN_SCALE: float = float(os.environ.get("TS_SMIN", "0.0"))
+
+
+def tool_speed_governor(
+    offset: np.ndarray,
+    velocity: np.ndarray,
+    jac_p: np.ndarray,
+    dt: float,
+    speed_max: float = GOVERNOR_SPEED_M_S,
+) -> np.ndarray:
+    """One arm's servo offsets shrunk so that the predicted tool step stays under a speed.
+
+    The joints' step over the next period is predicted from the offsets and the
+    measured velocities (:data:`SERVO_RESPONSE_OFFSET`, :data:`SERVO_RESPONSE_VELOCITY`)
+    and mapped to the tool site through its Jacobian. A prediction over ``speed_max``
+    scales all the offsets by the largest factor in ``[GOVERNOR_MIN_SCALE, 1]`` that
+    brings it down to ``speed_max`` (or the one that brings it closest). A joint that a
+    contact held back, with its servo target far ahead, then comes free at the speed
+    the tool may move instead of snapping at its own speed limit.
+
+    Args:
+        offset: Servo target minus measured position per joint [rad].
+        velocity: Measured joint velocities [rad/s].
+        jac_p: The tool site's positional Jacobian over the arm's joints (3 x 6).
+        dt: Control period [s].
+        speed_max: Tool speed bound [m/s].
+
+    Returns:
+        ``offset`` or a scaled copy [rad].
+    """
+    u = jac_p @ (SERVO_RESPONSE_OFFSET * offset)
+    w = jac_p @ (SERVO_RESPONSE_VELOCITY * velocity)
+    w *= dt
+    p = u + w
+    cap2 = (speed_max * dt) ** 2
+    if float(p @ p) <= cap2:
+        return offset
+    a = float(u @ u)
+    if a < 1e-18:
+        return offset
+    b = float(u @ w)
+    c = float(w @ w) - cap2
+    disc = b * b - a * c
+    scale = (-b + math.sqrt(disc)) / a if disc >= 0.0 else -b / a
+    return offset * min(max(scale, GOVERNOR_MIN_SCALE), 1.0)
 
 
 def servo_window(

@@ -39,6 +39,7 @@ from primitives.executor.compliance import (
     SERVO_WINDOW_LEADS,
     PushGovernor,
     servo_window,
+    tool_speed_governor,
 )
 from primitives.executor.contacts import ContactMonitor
 from primitives.executor.holds import HoldManager
@@ -230,6 +231,7 @@ class Executor:
         # Servo lead per arm joint [s]: (kv + joint damping) / kp of its position actuator.
         self._lead = {}
         self._ctrl_lo, self._ctrl_hi = {}, {}
+        self._jac = np.empty((3, model.nv))
         for a in ARMS:
             acts = self.ik.arms[a].actuators
             kp = model.actuator_gainprm[acts, 0]
@@ -795,7 +797,7 @@ class Executor:
             window = self._hold_window[arm]
             inside = np.maximum(ctrl, qm - window)
             np.minimum(inside, qm + window, out=inside)
-            if not np.count_nonzero(inside != ctrl):
+            if not np.count_nonzero(inside != ctrl) and not self._governed(arm, ctrl, qm):
                 return
         # Held: its servo target goes on to the held command (no lead), at most at the
         # speed limit.
@@ -804,8 +806,32 @@ class Executor:
         dmax = self._step_max[arm]
         ctrl = np.minimum(np.maximum(want, ctrl - dmax), ctrl + dmax)
         ctrl = servo_window(ctrl, qm, lead, limit)
+        ctrl = qm + self._govern(arm, ctrl - qm)
         data.ctrl[acts] = ctrl
         self._ctrl_settling[arm] = bool(np.count_nonzero(np.abs(ctrl - want) > 1e-12))
+
+    def _govern(self, arm: str, offset: np.ndarray) -> np.ndarray:
+        """An arm's servo offsets (target minus measured) under the tool speed governor.
+
+        ``compliance.tool_speed_governor`` with the tool site's Jacobian at the
+        measured joints: the arm's predicted tool step over the next period stays
+        under ``compliance.GOVERNOR_SPEED_M_S``.
+        """
+        idx = self.ik.arms[arm]
+        mujoco.mj_jacSite(self.model, self.data, self._jac, None, idx.site)
+        return tool_speed_governor(
+            offset,
+            self.data.qvel.take(idx.dofadr),
+            self._jac.take(idx.dofadr, axis=1),
+            self.control_dt,
+        )
+
+    def _governed(self, arm: str, ctrl: np.ndarray, qm: np.ndarray) -> bool:
+        """Whether the governor would shrink a held arm's servo offsets."""
+        offset = ctrl - qm
+        if float(np.max(np.abs(offset))) < 1e-4:
+            return False
+        return self._govern(arm, offset) is not offset
 
     def _command_joints(
         self,
@@ -871,6 +897,10 @@ class Executor:
         np.maximum(ctrl, lo, out=ctrl)
         np.add(qm, b.window, out=lo)
         np.minimum(ctrl, lo, out=ctrl)
+        ctrl -= qm
+        for k, arm in enumerate(moving):
+            ctrl[6 * k : 6 * k + 6] = self._govern(arm, ctrl[6 * k : 6 * k + 6])
+        ctrl += qm
         np.maximum(ctrl, b.ctrl_lo, out=ctrl)
         np.minimum(ctrl, b.ctrl_hi, out=ctrl)
         self.data.ctrl.put(b.actuators, ctrl)
