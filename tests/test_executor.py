@@ -45,10 +45,36 @@ def _limits_ok(ex):
     del m
 
 
+class _ToolSpeed:
+    """Largest per-period speed of an arm's tool site [m/s] (a ``check`` for ``_run``)."""
+
+    def __init__(self, ex, arm):
+        self.site = ex.ik.arms[arm].site
+        self.last = ex.data.site_xpos[self.site].copy()
+        self.worst = 0.0
+
+    def __call__(self, ex):
+        tool = ex.data.site_xpos[self.site]
+        self.worst = max(self.worst, float(np.linalg.norm(tool - self.last)) / ex.control_dt)
+        self.last = tool.copy()
+
+
 @pytest.mark.parametrize("arm", ["left", "right"])
 def test_reaches_50_random_reachable_targets_within_2mm(arm):
+    """The benchmark's first reaches, within 2 mm, joint limits and the tool speed cap.
+
+    The tool speed over every 10 ms period stays under the arm's cap (1 m/s, issue 4):
+    the right arm's 41st reach here ran at 1.33 m/s before the executor's tool speed
+    governor (``compliance.tool_speed_governor``), the servos overshooting a command
+    that turned within a period.
+    """
     model, data = robot_only()
     ex = Executor(model, data)
+
+    def check(ex):
+        _limits_ok(ex)
+        speed(ex)
+
     rng = np.random.default_rng(7 if arm == "left" else 8)
     h = ex.submit(
         {
@@ -59,6 +85,7 @@ def test_reaches_50_random_reachable_targets_within_2mm(arm):
         }
     )
     assert _run(ex, h).ok
+    speed = _ToolSpeed(ex, arm)
     errors = []
     while len(errors) < 50:
         idx = ex.ik.arms[arm]
@@ -70,13 +97,14 @@ def test_reaches_50_random_reachable_targets_within_2mm(arm):
         h = ex.submit(
             {"arm": arm, "action": "move", "target": pos.tolist(), "orientation": quat.tolist()}
         )
-        r = _run(ex, h, check=_limits_ok)
+        r = _run(ex, h, check=check)
         if r.reason is Reason.COLLISION:  # the random pose brushes the torso: skip it
             continue
         assert r.ok, r
         errors.append(r.final_error_mm)
     assert max(errors) <= 2.0, errors
     assert np.median(errors) <= 1.0
+    assert 0.5 < speed.worst <= ex.profile.arm(arm).max_tool_speed_m_s, speed.worst
 
 
 def test_unreachable_target_ends_calmly_within_timeout():

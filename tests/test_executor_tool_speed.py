@@ -111,3 +111,68 @@ def test_joint_speed_watch_measures_both_tool_sites():
     # Each period over the cap also has its reference (a reach) and commanded speed.
     assert all(0.0 < v.reference <= 1.0 and 0.0 < v.commanded <= 1.0 for v in over), over[0]
     assert "right move" in over[0].line()
+
+
+#: (seed, difficulty): oracle episodes whose tool passed 1 m/s on main at 9f816d5 (1.42
+#: and 1.22 m/s): the cutter held back by the truss and its own forearm on its cut reach
+#: (easy 31), an arm held by a leaf and a truss snapping after its command on the way
+#: home (moderate 1).
+FAST_EPISODES = [(31, "easy"), (1, "moderate")]
+
+
+@pytest.mark.parametrize(("seed", "difficulty"), FAST_EPISODES)
+def test_whole_episodes_keep_both_tools_under_their_cap(seed, difficulty):
+    """Every 10 ms period of a whole tree episode, both tool sites, in the base frame.
+
+    The executor's tool speed governor (``compliance.tool_speed_governor``) shrinks the
+    servo offsets of an arm whose predicted tool step passes ``GOVERNOR_SPEED_M_S``, so
+    a joint that a contact held back comes free at the tool's speed, not its own limit.
+    """
+    from harvest_bt.faults.joint_speed import QPOS_STEP_MARGIN, measure
+
+    watch, result = measure(seed, difficulty, "oracle", max_sim_time_s=90.0)
+    assert [t["outcome"] for t in result.report.to_json()["trusses"]] == ["harvested"]
+    assert watch.tool_violations == [], [v.line() for v in watch.tool_violations]
+    arm, fastest = watch.worst_tool()
+    assert 0.6 < fastest <= watch.tool_cap[arm], (arm, fastest)
+    assert watch.worst()[1] <= QPOS_STEP_MARGIN, watch.worst()
+
+
+def test_governor_shrinks_only_offsets_predicted_over_the_speed():
+    """The predicted tool step of the governed offsets is at most the bound, same direction."""
+    from primitives.executor.compliance import (
+        GOVERNOR_MIN_SCALE,
+        SERVO_RESPONSE_OFFSET,
+        SERVO_RESPONSE_VELOCITY,
+        tool_speed_governor,
+    )
+
+    model, data = robot_only()
+    ex = Executor(model, data)
+    arm = "left"
+    idx = ex.ik.arms[arm]
+    jac = np.empty((3, model.nv))
+    mujoco.mj_jacSite(model, data, jac, None, idx.site)
+    jp = jac[:, idx.dofadr]
+    dt, vmax = ex.control_dt, 0.9
+
+    def predicted(offset, velocity):
+        step = SERVO_RESPONSE_OFFSET * offset + SERVO_RESPONSE_VELOCITY * velocity * dt
+        return float(np.linalg.norm(jp @ step)) / dt
+
+    still = np.zeros(6)
+    small = np.array([0.001, -0.001, 0.002, 0.0, 0.001, 0.0])  # tracking: kept as it is
+    assert predicted(small, still) < vmax
+    assert tool_speed_governor(small, still, jp, dt, vmax) is small
+    # A wrist and a shoulder held back, their servo targets at the servo window.
+    held = np.array([0.0, -0.06, 0.0, -0.035, -0.02, 0.0])
+    assert predicted(held, still) > 2 * vmax
+    out = tool_speed_governor(held, still, jp, dt, vmax)
+    assert predicted(out, still) == pytest.approx(vmax, rel=1e-9)
+    assert np.allclose(out / np.linalg.norm(out), held / np.linalg.norm(held))
+    # Coasting faster than the bound (a push): the offsets shrink as far as allowed.
+    coasting = held / np.linalg.norm(held)
+    coasting *= 2 * vmax / predicted(still, coasting)
+    out = tool_speed_governor(held, coasting, jp, dt, vmax)
+    assert predicted(held * GOVERNOR_MIN_SCALE, coasting) > vmax
+    assert np.allclose(out, held * GOVERNOR_MIN_SCALE)

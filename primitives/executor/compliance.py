@@ -58,7 +58,7 @@ ACCELERATION_PERIODS: float = 4.0
 SERVO_RESPONSE_OFFSET = np.array([0.380, 0.461, 0.873, 0.623, 0.657, 0.984])
 SERVO_RESPONSE_VELOCITY = np.array([0.156, 0.133, 0.041, 0.247, 0.289, -0.179])
 #: The tool speed the governor keeps the predicted step under [m/s] ...
-GOVERNOR_SPEED_M_S: float = float(os.environ.get("TS_V", "0.9"))
+GOVERNOR_SPEED_M_S: float = float(os.environ.get("TS_V", "0.85"))
 #: ... by shrinking the servo offsets to this fraction of themselves at least [1].
 GOVERNOR_MIN_SCALE: float = float(os.environ.get("TS_SMIN", "0.0"))
 
@@ -90,13 +90,15 @@ def tool_speed_governor(
     Returns:
         ``offset`` or a scaled copy [rad].
     """
-    u = jac_p @ (SERVO_RESPONSE_OFFSET * offset)
-    w = jac_p @ (SERVO_RESPONSE_VELOCITY * velocity)
-    w *= dt
-    p = u + w
+    step = SERVO_RESPONSE_OFFSET * offset
+    coast = SERVO_RESPONSE_VELOCITY * velocity
+    coast *= dt
+    p = jac_p @ (step + coast)
     cap2 = (speed_max * dt) ** 2
     if float(p @ p) <= cap2:
         return offset
+    u = jac_p @ step
+    w = p - u
     a = float(u @ u)
     if a < 1e-18:
         return offset

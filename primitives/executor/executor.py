@@ -261,6 +261,8 @@ class Executor:
         # Scratch configuration of the IK, and the qpos addresses of both arms' joints.
         self._q_ik = np.empty(model.nq)
         self._sites = {a: self.ik.arms[a].site for a in ARMS}
+        # Each arm's dofs, as a slice where they are contiguous (a view, no copy).
+        self._arm_dofs = {a: _as_slice(self.ik.arms[a].dofadr) for a in ARMS}
         # Whether v_cmd[arm] is the zeros a held arm gets (not rebuilt every period),
         # and a held arm's servo window (compliance.servo_window at its speed limit).
         self._v_zero = dict.fromkeys(ARMS, False)
@@ -817,13 +819,10 @@ class Executor:
         measured joints: the arm's predicted tool step over the next period stays
         under ``compliance.GOVERNOR_SPEED_M_S``.
         """
-        idx = self.ik.arms[arm]
-        mujoco.mj_jacSite(self.model, self.data, self._jac, None, idx.site)
+        dofs = self._arm_dofs[arm]
+        mujoco.mj_jacSite(self.model, self.data, self._jac, None, self._sites[arm])
         return tool_speed_governor(
-            offset,
-            self.data.qvel.take(idx.dofadr),
-            self._jac.take(idx.dofadr, axis=1),
-            self.control_dt,
+            offset, self.data.qvel[dofs], self._jac[:, dofs], self.control_dt
         )
 
     def _governed(self, arm: str, ctrl: np.ndarray, qm: np.ndarray) -> bool:
@@ -990,6 +989,14 @@ class _ArmBundle:
             push_speed=PUSH_SPEED_FRACTION * speed,
             window=SERVO_WINDOW_LEADS * lead * speed,
         )
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice where it is a contiguous ascending run, else itself."""
+    lo = int(index[0])
+    if np.array_equal(index, np.arange(lo, lo + len(index))):
+        return slice(lo, lo + len(index))
+    return index
 
 
 def _geom_label(model: mujoco.MjModel, g: int) -> str:
