@@ -35,7 +35,10 @@ from primitives.executor.actions import RUNNERS, Action
 from primitives.executor.arm import ArmContext, quat_from_matrix
 from primitives.executor.compliance import (
     ACCELERATION_PERIODS,
+    GOVERNOR_SPEED_M_S,
     PUSH_SPEED_FRACTION,
+    SERVO_RESPONSE_OFFSET,
+    SERVO_RESPONSE_VELOCITY,
     SERVO_WINDOW_LEADS,
     PushGovernor,
     servo_window,
@@ -263,6 +266,12 @@ class Executor:
         self._sites = {a: self.ik.arms[a].site for a in ARMS}
         # Each arm's dofs, as a slice where they are contiguous (a view, no copy).
         self._arm_dofs = {a: _as_slice(self.ik.arms[a].dofadr) for a in ARMS}
+        # The tool speed governor's cheap bound: per joint, the most a unit step moves
+        # the tool site [m/rad] (_arm_levers), the coast term's gain, the step it allows
+        # (less a rounding margin: under it, the governor keeps the offsets as they are).
+        self._lever = _arm_levers(model, self.ik)
+        self._coast_gain = SERVO_RESPONSE_VELOCITY * self.control_dt
+        self._governor_step = GOVERNOR_SPEED_M_S * self.control_dt * (1.0 - 1e-6)
         # Whether v_cmd[arm] is the zeros a held arm gets (not rebuilt every period),
         # and a held arm's servo window (compliance.servo_window at its speed limit).
         self._v_zero = dict.fromkeys(ARMS, False)
@@ -830,6 +839,11 @@ class Executor:
         offset = ctrl - qm
         if float(np.max(np.abs(offset))) < 1e-4:
             return False
+        step = SERVO_RESPONSE_OFFSET * offset
+        step += self._coast_gain * self.data.qvel[self._arm_dofs[arm]]
+        np.abs(step, out=step)
+        if float(step @ self._lever[arm]) <= self._governor_step:
+            return False  # (the bound: the governor would keep them)
         return self._govern(arm, offset) is not offset
 
     def _command_joints(
@@ -896,9 +910,18 @@ class Executor:
         np.maximum(ctrl, lo, out=ctrl)
         np.add(qm, b.window, out=lo)
         np.minimum(ctrl, lo, out=ctrl)
+        # The tool speed governor (compliance.tool_speed_governor) on the offsets from
+        # the measured joints, for the arms whose bound on the predicted tool step
+        # (each joint's step times its lever, b.lever) passes the governor's speed.
         ctrl -= qm
+        step = b.response * ctrl
+        step += b.coast * self.data.qvel.take(b.dofadr)
+        np.abs(step, out=step)
+        step *= b.lever
+        reach = step.reshape(-1, 6).sum(axis=1).tolist()
         for k, arm in enumerate(moving):
-            ctrl[6 * k : 6 * k + 6] = self._govern(arm, ctrl[6 * k : 6 * k + 6])
+            if reach[k] > self._governor_step:
+                ctrl[6 * k : 6 * k + 6] = self._govern(arm, ctrl[6 * k : 6 * k + 6])
         ctrl += qm
         np.maximum(ctrl, b.ctrl_lo, out=ctrl)
         np.minimum(ctrl, b.ctrl_hi, out=ctrl)
@@ -951,6 +974,10 @@ class _ArmBundle:
             ``compliance.PushGovernor``).
         window: Servo window around the measured joint [rad] (``compliance.servo_window``
             at the speed limit ``step_max / dt``).
+        response: ``compliance.SERVO_RESPONSE_OFFSET`` per joint [1].
+        coast: ``compliance.SERVO_RESPONSE_VELOCITY`` times the period per joint [s].
+        lever: Bound on each joint's axis distance to its tool site [m]
+            (``_arm_levers``).
     """
 
     qadr: np.ndarray
@@ -966,6 +993,9 @@ class _ArmBundle:
     room: np.ndarray
     push_speed: np.ndarray
     window: np.ndarray
+    response: np.ndarray
+    coast: np.ndarray
+    lever: np.ndarray
 
     @classmethod
     def of(cls, ex: Executor, arms: tuple[str, ...]) -> _ArmBundle:
@@ -988,7 +1018,31 @@ class _ArmBundle:
             room=step_max / ACCELERATION_PERIODS,
             push_speed=PUSH_SPEED_FRACTION * speed,
             window=SERVO_WINDOW_LEADS * lead * speed,
+            response=np.tile(SERVO_RESPONSE_OFFSET, len(arms)),
+            coast=np.tile(ex._coast_gain, len(arms)),
+            lever=np.concatenate([ex._lever[a] for a in arms]),
         )
+
+
+def _arm_levers(model: mujoco.MjModel, ik: DualArmIK) -> dict[str, np.ndarray]:
+    """Per arm joint, a bound on the distance from its axis to the tool site [m].
+
+    A hinge's column of the site's positional Jacobian is ``axis x (site - anchor)``,
+    no longer than the anchor's distance to the site, which is at most the sum of the
+    distances from each joint's anchor to the next one's and from the last to the site:
+    each of those is fixed whatever the joints (both anchors lie on axes fixed in the
+    same body). Measured at the model's reference configuration.
+    """
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    out = {}
+    for arm in ARMS:
+        idx = ik.arms[arm]
+        joints = [int(j) for j in model.dof_jntid[idx.dofadr]]
+        points = [data.xanchor[j] for j in joints] + [data.site_xpos[idx.site]]
+        gaps = [float(np.linalg.norm(b - a)) for a, b in zip(points[:-1], points[1:], strict=True)]
+        out[arm] = np.cumsum(gaps[::-1])[::-1].copy()
+    return out
 
 
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:
