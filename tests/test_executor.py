@@ -216,6 +216,52 @@ def test_fast_ik_matches_mink_solve_ik():
         assert np.any(np.abs(fast) > 1e-3)
 
 
+def test_per_step_shortcuts_give_the_same_commands_bit_for_bit():
+    """The per-period reuses change nothing: the moving arms' commands taken from the
+    arrays the last period wrote (not concatenated again), and the tool-step bound's
+    Jacobian taken from the frame task's (not computed again).
+
+    A reference executor has both turned off (its commands copied every period, so
+    they are never the views the cache recognises; its IK recomputes the Jacobian);
+    both run the dual-arm reach and home, and every period's actuator commands match.
+    """
+    executors = [Executor(*robot_only()) for _ in range(2)]
+    ref = executors[1]
+    real_cap = ref.ik._cap_tool_steps
+
+    def cap_recomputing(qp, x, tool_step_max):
+        ref.ik._jac_current = {}
+        return real_cap(qp, x, tool_step_max)
+
+    ref.ik._cap_tool_steps = cap_recomputing
+    targets = {"right": [0.45, -0.25, 1.0], "left": [0.45, 0.25, 1.0]}
+    for action in ("move", "home"):
+        handles = []
+        for ex in executors:
+            handles.append(
+                [
+                    ex.submit(
+                        {"arm": a, "action": "move", "target": p, "approach": [1, 0, 0]}
+                        if action == "move"
+                        else {"arm": a, "action": "home"}
+                    )
+                    for a, p in targets.items()
+                ]
+            )
+        for _ in range(2000):
+            if all(ex.poll(h).done for ex, hs in zip(executors, handles, strict=True) for h in hs):
+                break
+            for ex in executors:
+                ex.step()
+            for a in ref.q_cmd:  # fresh arrays: never the last period's views
+                ref.q_cmd[a] = ref.q_cmd[a].copy()
+                ref.v_cmd[a] = ref.v_cmd[a].copy()
+            assert executors[0].data.ctrl.tobytes() == ref.data.ctrl.tobytes()
+        assert all(executors[0].poll(h).ok for h in handles[0])
+        assert executors[0]._last_cmd is not None  # the reuse ran (both arms moved)
+    assert executors[0].data.qpos.tobytes() == ref.data.qpos.tobytes()
+
+
 @pytest.mark.parametrize("scene", ["robot", "default"])
 def test_collision_candidates_cover_every_pair_in_range(scene):
     """The mj_collision candidate search proposes every watched pair within its detection
@@ -384,7 +430,7 @@ def test_cut_with_a_leaf_between_the_blades_is_blocked():
     assert data.eq_active[model.equality("plant0/truss0/peduncle_weld").id]
 
 
-@pytest.mark.parametrize("how", ["claws_too_wide", "claws_beside_it"])
+@pytest.mark.parametrize("how", ["claws_too_wide", "claws_past_the_peduncle"])
 def test_truss_cut_without_the_claws_around_it_drops(how):
     """The blades cut, but the claws do not close on the peduncle: the truss falls."""
     scene, ex = _default_scene_executor()
@@ -394,13 +440,14 @@ def test_truss_cut_without_the_claws_around_it_drops(how):
     if how == "claws_too_wide":
         cut["grip_width"] = 0.03  # they stop 30 mm apart, the peduncle is 8 mm thick
     else:
-        # Tilt the peduncle axis the blades are turned to by 44 deg about the approach:
-        # still across the blades (cos 0.72), the claws 20 mm behind swing ~14 mm aside.
-        a = np.asarray(cut["cut_axis"], float)
-        z = np.array([1.0, 0.0, 0.0]) - a[0] * a
-        z /= np.linalg.norm(z)
-        t = np.radians(-44.0)
-        cut["cut_axis"] = (a * np.cos(t) + np.cross(z, a) * np.sin(t)).tolist()
+        # The cut 20 mm further along the peduncle, towards the truss: the blades are
+        # still within tolerance of its cuttable span, the claws (on the truss side of
+        # the blades) are past its end. 15 to 25 mm all drop; 10 mm cuts and holds, 30 mm
+        # is outside the blades' tolerance. (Tilting the blades' axis instead, as this
+        # test did before the 2026-12-24 scenes, now has the claws push the peduncle
+        # out of the blades' span first: cut_blocked.)
+        axis = np.asarray(cut["cut_axis"], float)
+        cut["target"] = (np.asarray(cut["target"]) + 0.020 * axis).tolist()
     body = ex.model.body("plant2/truss1").id
     z0 = float(ex.data.xipos[body][2])
     r = _run(ex, ex.submit(cut))
