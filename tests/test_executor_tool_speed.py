@@ -141,7 +141,6 @@ def test_whole_episodes_keep_both_tools_under_their_cap(seed, difficulty):
 def test_governor_shrinks_only_offsets_predicted_over_the_speed():
     """The predicted tool step of the governed offsets is at most the bound, same direction."""
     from primitives.executor.compliance import (
-        GOVERNOR_MIN_SCALE,
         SERVO_RESPONSE_OFFSET,
         SERVO_RESPONSE_VELOCITY,
         tool_speed_governor,
@@ -170,9 +169,10 @@ def test_governor_shrinks_only_offsets_predicted_over_the_speed():
     out = tool_speed_governor(held, still, jp, dt, vmax)
     assert predicted(out, still) == pytest.approx(vmax, rel=1e-9)
     assert np.allclose(out / np.linalg.norm(out), held / np.linalg.norm(held))
-    # Coasting faster than the bound (a push): the offsets shrink as far as allowed.
+    # Coasting faster than the bound (a push) along the offsets: they shrink to zero
+    # (the servo brakes); against them, the offsets brake it under the bound: kept.
     coasting = held / np.linalg.norm(held)
     coasting *= 2 * vmax / predicted(still, coasting)
-    out = tool_speed_governor(held, coasting, jp, dt, vmax)
-    assert predicted(held * GOVERNOR_MIN_SCALE, coasting) > vmax
-    assert np.allclose(out, held * GOVERNOR_MIN_SCALE)
+    assert predicted(held, -coasting) <= vmax
+    assert np.array_equal(tool_speed_governor(held, coasting, jp, dt, vmax), np.zeros(6))
+    assert tool_speed_governor(held, -coasting, jp, dt, vmax) is held

@@ -26,7 +26,6 @@ stays near the measured joint, and speeds up by at most its speed limit per
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
@@ -57,10 +56,9 @@ ACCELERATION_PERIODS: float = 4.0
 #: 0.8 m/s) (:func:`tool_speed_governor`).
 SERVO_RESPONSE_OFFSET = np.array([0.380, 0.461, 0.873, 0.623, 0.657, 0.984])
 SERVO_RESPONSE_VELOCITY = np.array([0.156, 0.133, 0.041, 0.247, 0.289, -0.179])
-#: The tool speed the governor keeps the predicted step under [m/s] ...
-GOVERNOR_SPEED_M_S: float = float(os.environ.get("TS_V", "0.85"))
-#: ... by shrinking the servo offsets to this fraction of themselves at least [1].
-GOVERNOR_MIN_SCALE: float = float(os.environ.get("TS_SMIN", "0.0"))
+#: The tool speed the governor keeps the predicted step under [m/s]: 0.85 of the
+#: 1 m/s cap, under the model's p95 error (1.11) (:func:`tool_speed_governor`).
+GOVERNOR_SPEED_M_S: float = 0.85
 
 
 def tool_speed_governor(
@@ -75,8 +73,9 @@ def tool_speed_governor(
     The joints' step over the next period is predicted from the offsets and the
     measured velocities (:data:`SERVO_RESPONSE_OFFSET`, :data:`SERVO_RESPONSE_VELOCITY`)
     and mapped to the tool site through its Jacobian. A prediction over ``speed_max``
-    scales all the offsets by the largest factor in ``[GOVERNOR_MIN_SCALE, 1]`` that
-    brings it down to ``speed_max`` (or the one that brings it closest). A joint that a
+    scales all the offsets by the largest factor in ``[0, 1]`` that brings it down to
+    ``speed_max`` (or the one that brings it closest; 0: the servo targets the measured
+    joints, and its damping brakes an arm that coasts faster). A joint that a
     contact held back, with its servo target far ahead, then comes free at the speed
     the tool may move instead of snapping at its own speed limit.
 
@@ -106,7 +105,7 @@ def tool_speed_governor(
     c = float(w @ w) - cap2
     disc = b * b - a * c
     scale = (-b + math.sqrt(disc)) / a if disc >= 0.0 else -b / a
-    return offset * min(max(scale, GOVERNOR_MIN_SCALE), 1.0)
+    return offset * min(max(scale, 0.0), 1.0)
 
 
 def servo_window(
