@@ -67,6 +67,7 @@ def tool_speed_governor(
     jac_p: np.ndarray,
     dt: float,
     speed_max: float = GOVERNOR_SPEED_M_S,
+    drift: np.ndarray | None = None,
 ) -> np.ndarray:
     """One arm's servo offsets shrunk so that the predicted tool step stays under a speed.
 
@@ -75,7 +76,8 @@ def tool_speed_governor(
     and mapped to the tool site through its Jacobian. A prediction over ``speed_max``
     scales all the offsets by the largest factor in ``[0, 1]`` that brings it down to
     ``speed_max`` (or the one that brings it closest; 0: the servo targets the measured
-    joints, and its damping brakes an arm that coasts faster). A joint that a
+    joints, and its damping brakes an arm that coasts faster). The tool's ``drift``
+    (a waist the arm's reaction turns) counts in the prediction. A joint that a
     contact held back, with its servo target far ahead, then comes free at the speed
     the tool may move instead of snapping at its own speed limit.
 
@@ -85,6 +87,9 @@ def tool_speed_governor(
         jac_p: The tool site's positional Jacobian over the arm's joints (3 x 6).
         dt: Control period [s].
         speed_max: Tool speed bound [m/s].
+        drift: The tool site's step over the period from joints upstream of the arm
+            that it does not command (the waist, turned by the arm's reaction) [m];
+            None: none.
 
     Returns:
         ``offset`` or a scaled copy [rad].
@@ -93,6 +98,8 @@ def tool_speed_governor(
     coast = SERVO_RESPONSE_VELOCITY * velocity
     coast *= dt
     p = jac_p @ (step + coast)
+    if drift is not None:
+        p += drift
     cap2 = (speed_max * dt) ** 2
     if float(p @ p) <= cap2:
         return offset

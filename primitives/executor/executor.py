@@ -275,6 +275,11 @@ class Executor:
         # the tool site [m/rad] (_arm_levers), the coast term's gain, the step it allows
         # (less a rounding margin: under it, the governor keeps the offsets as they are).
         self._lever = _arm_levers(model, self.ik)
+        # The waist (uncommanded; the arms' reactions turn it): its dof, and per arm a
+        # bound on its axis's distance to the tool site [m] (_arm_levers, same way).
+        waist = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "torso/waist")
+        self._waist_dof = int(model.jnt_dofadr[waist]) if waist >= 0 else None
+        self._waist_lever = _waist_levers(model, self.ik, self._lever, self.control_dt)
         self._coast_gain = SERVO_RESPONSE_VELOCITY * self.control_dt
         self._governor_step = GOVERNOR_SPEED_M_S * self.control_dt * (1.0 - 1e-6)
         # Whether v_cmd[arm] is the zeros a held arm gets (not rebuilt every period),
@@ -866,9 +871,19 @@ class Executor:
         """
         dofs = self._arm_dofs[arm]
         mujoco.mj_jacSite(self.model, self.data, self._jac, None, self._sites[arm])
+        w = self._waist_dof
+        drift = None
+        if w is not None:
+            drift = self._jac[:, w] * (float(self.data.qvel[w]) * self.control_dt)
         return tool_speed_governor(
-            offset, self.data.qvel[dofs], self._jac[:, dofs], self.control_dt
+            offset, self.data.qvel[dofs], self._jac[:, dofs], self.control_dt, drift=drift
         )
+
+    def _waist_bound(self, arm: str) -> float:
+        """Bound on the tool step the waist's motion adds over a period [m]."""
+        if self._waist_dof is None:
+            return 0.0
+        return self._waist_lever[arm] * abs(float(self.data.qvel[self._waist_dof]))
 
     def _governed(self, arm: str, ctrl: np.ndarray, qm: np.ndarray) -> bool:
         """Whether the governor would shrink a held arm's servo offsets."""
@@ -878,7 +893,7 @@ class Executor:
         step = SERVO_RESPONSE_OFFSET * offset
         step += self._coast_gain * self.data.qvel[self._arm_dofs[arm]]
         np.abs(step, out=step)
-        if float(step @ self._lever[arm]) <= self._governor_step:
+        if float(step @ self._lever[arm]) + self._waist_bound(arm) <= self._governor_step:
             return False  # (the bound: the governor would keep them)
         return self._govern(arm, offset) is not offset
 
@@ -957,7 +972,7 @@ class Executor:
         step *= b.lever
         reach = step.reshape(-1, 6).sum(axis=1).tolist()
         for k, arm in enumerate(moving):
-            if reach[k] > self._governor_step:
+            if reach[k] + self._waist_bound(arm) > self._governor_step:
                 ctrl[6 * k : 6 * k + 6] = self._govern(arm, ctrl[6 * k : 6 * k + 6])
         ctrl += qm
         np.maximum(ctrl, b.ctrl_lo, out=ctrl)
@@ -1101,6 +1116,28 @@ def _arm_levers(model: mujoco.MjModel, ik: DualArmIK) -> dict[str, np.ndarray]:
         points = [data.xanchor[j] for j in joints] + [data.site_xpos[idx.site]]
         gaps = [float(np.linalg.norm(b - a)) for a, b in zip(points[:-1], points[1:], strict=True)]
         out[arm] = np.cumsum(gaps[::-1])[::-1].copy()
+    return out
+
+
+def _waist_levers(
+    model: mujoco.MjModel, ik: DualArmIK, lever: dict[str, np.ndarray], dt: float
+) -> dict[str, float]:
+    """Per arm, a bound on the waist's axis distance to the tool site times the period [m s].
+
+    As in ``_arm_levers``: the waist's anchor to the arm's first anchor (both fixed in
+    the torso) plus the first joint's lever.
+    """
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "torso/waist")
+    out = dict.fromkeys(ARMS, 0.0)
+    if j < 0:
+        return out
+    waist = data.xanchor[j]
+    for arm in ARMS:
+        first = int(model.dof_jntid[ik.arms[arm].dofadr[0]])
+        gap = float(np.linalg.norm(data.xanchor[first] - waist))
+        out[arm] = (gap + float(lever[arm][0])) * dt
     return out
 
 
