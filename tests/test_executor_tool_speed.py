@@ -117,11 +117,14 @@ def test_joint_speed_watch_measures_both_tool_sites():
 #: and 1.22 m/s): the cutter held back by the truss and its own forearm on its cut reach
 #: (easy 31), an arm held by a leaf and a truss snapping after its command on the way
 #: home (moderate 1).
-FAST_EPISODES = [(31, "easy"), (1, "moderate")]
+#: Colour moderate 6: the left arm's place turned the torso (the waist, which no
+#: primitive commands) by its shoulder_pan's reaction, 0.3 m/s more at the tool (1.10 m/s
+#: with the governor before it counted the waist's motion, 1.31 m/s without a governor).
+FAST_EPISODES = [(31, "easy", "oracle"), (1, "moderate", "oracle"), (6, "moderate", "color")]
 
 
-@pytest.mark.parametrize(("seed", "difficulty"), FAST_EPISODES)
-def test_whole_episodes_keep_both_tools_under_their_cap(seed, difficulty):
+@pytest.mark.parametrize(("seed", "difficulty", "perceiver"), FAST_EPISODES)
+def test_whole_episodes_keep_both_tools_under_their_cap(seed, difficulty, perceiver):
     """Every 10 ms period of a whole tree episode, both tool sites, in the base frame.
 
     The executor's tool speed governor (``compliance.tool_speed_governor``) shrinks the
@@ -130,7 +133,7 @@ def test_whole_episodes_keep_both_tools_under_their_cap(seed, difficulty):
     """
     from harvest_bt.faults.joint_speed import QPOS_STEP_MARGIN, measure
 
-    watch, result = measure(seed, difficulty, "oracle", max_sim_time_s=90.0)
+    watch, result = measure(seed, difficulty, perceiver, max_sim_time_s=90.0)
     assert [t["outcome"] for t in result.report.to_json()["trusses"]] == ["harvested"]
     assert watch.tool_violations == [], [v.line() for v in watch.tool_violations]
     arm, fastest = watch.worst_tool()
@@ -176,3 +179,41 @@ def test_governor_shrinks_only_offsets_predicted_over_the_speed():
     assert predicted(held, -coasting) <= vmax
     assert np.array_equal(tool_speed_governor(held, coasting, jp, dt, vmax), np.zeros(6))
     assert tool_speed_governor(held, -coasting, jp, dt, vmax) is held
+
+
+def test_governor_counts_the_tool_drift_of_joints_it_does_not_command():
+    """A drift (the waist turning the arm) adds to the predicted step: offsets shrink more."""
+    from primitives.executor.compliance import SERVO_RESPONSE_OFFSET, tool_speed_governor
+
+    model, data = robot_only()
+    ex = Executor(model, data)
+    idx = ex.ik.arms["right"]
+    jac = np.empty((3, model.nv))
+    mujoco.mj_jacSite(model, data, jac, None, idx.site)
+    jp = jac[:, idx.dofadr]
+    dt, vmax, still = ex.control_dt, 0.85, np.zeros(6)
+    offset = np.array([0.0, -0.03, 0.0, -0.02, -0.01, 0.0])
+    offset *= 0.7 * vmax * dt / np.linalg.norm(jp @ (SERVO_RESPONSE_OFFSET * offset))
+    u = jp @ (SERVO_RESPONSE_OFFSET * offset)
+    assert 0.5 * vmax * dt < np.linalg.norm(u) < vmax * dt  # alone: kept
+    assert tool_speed_governor(offset, still, jp, dt, vmax) is offset
+    drift = 0.5 * vmax * dt * u / np.linalg.norm(u)  # the same way: over the bound
+    out = tool_speed_governor(offset, still, jp, dt, vmax, drift=drift)
+    step = jp @ (SERVO_RESPONSE_OFFSET * out) + drift
+    assert np.linalg.norm(step) == pytest.approx(vmax * dt, rel=1e-9)
+    # A drift the other way brakes the tool: the offsets are kept.
+    assert tool_speed_governor(offset, still, jp, dt, vmax, drift=-drift) is offset
+
+
+def test_executor_governor_bound_covers_the_waist():
+    """The cheap bound on the waist's tool step is at least its Jacobian column's."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    w = ex._waist_dof
+    assert w is not None
+    data.qvel[w] = 0.7
+    jac = np.empty((3, model.nv))
+    for arm in ("left", "right"):
+        mujoco.mj_jacSite(model, data, jac, None, ex.ik.arms[arm].site)
+        exact = float(np.linalg.norm(jac[:, w])) * 0.7 * ex.control_dt
+        assert exact <= ex._waist_bound(arm) < 8 * exact

@@ -1124,8 +1124,8 @@ def _waist_levers(
 ) -> dict[str, float]:
     """Per arm, a bound on the waist's axis distance to the tool site times the period [m s].
 
-    As in ``_arm_levers``: the waist's anchor to the arm's first anchor (both fixed in
-    the torso) plus the first joint's lever.
+    As in ``_arm_levers``: the distance from the waist's axis to the arm's first anchor
+    (both fixed in the torso) plus the first joint's lever.
     """
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
@@ -1133,10 +1133,12 @@ def _waist_levers(
     out = dict.fromkeys(ARMS, 0.0)
     if j < 0:
         return out
-    waist = data.xanchor[j]
+    waist, axis = data.xanchor[j], data.xaxis[j]
     for arm in ARMS:
         first = int(model.dof_jntid[ik.arms[arm].dofadr[0]])
-        gap = float(np.linalg.norm(data.xanchor[first] - waist))
+        r = data.xanchor[first] - waist
+        r -= (r @ axis) * axis
+        gap = float(np.linalg.norm(r))
         out[arm] = (gap + float(lever[arm][0])) * dt
     return out
 
