@@ -217,3 +217,32 @@ def test_executor_governor_bound_covers_the_waist():
         mujoco.mj_jacSite(model, data, jac, None, ex.ik.arms[arm].site)
         exact = float(np.linalg.norm(jac[:, w])) * 0.7 * ex.control_dt
         assert exact <= ex._waist_bound(arm) < 8 * exact
+
+
+def test_governor_feedback_slows_an_arm_that_outruns_its_prediction():
+    """The factor: measured over predicted, within [1, max]; small predictions decay it."""
+    from primitives.executor.compliance import (
+        GOVERNOR_FACTOR_MAX,
+        GOVERNOR_FEEDBACK_MIN_M_S,
+        governor_feedback,
+    )
+
+    dt = 0.01
+    predicted = 0.85 * dt
+    assert governor_feedback(1.0, 1.1 * predicted, predicted, dt) == pytest.approx(1.1)
+    assert governor_feedback(1.3, 0.9 * predicted, predicted, dt) == 1.0  # under: none
+    assert governor_feedback(1.0, 3.0 * predicted, predicted, dt) == GOVERNOR_FACTOR_MAX
+    small = 0.5 * GOVERNOR_FEEDBACK_MIN_M_S * dt
+    assert governor_feedback(1.4, 10 * small, small, dt) == pytest.approx(1.2)
+
+
+def test_executor_governor_factor_resets_when_not_governed():
+    """An arm the governor left alone for a period starts again at factor 1."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    ex._governor_factor["right"] = 1.4
+    ex._governor_last["right"] = (float(data.time) - 5 * ex.control_dt, data.qpos[:6].copy(), 1.0)
+    offset = np.full(6, 1e-3)
+    ex._govern("right", offset)
+    assert ex._governor_factor["right"] == 1.0
+    assert ex._governor_arm_step["right"] == ex._governor_step

@@ -115,6 +115,38 @@ def tool_speed_governor(
     return offset * min(max(scale, 0.0), 1.0)
 
 
+#: The governor's feedback: the most its factor slows the tool speed it keeps [1],
+#: and the predicted tool speed under which a period's measured step does not count
+#: (too small a prediction to compare against) [m/s] (:func:`governor_feedback`).
+GOVERNOR_FACTOR_MAX: float = 1.5
+GOVERNOR_FEEDBACK_MIN_M_S: float = 0.4
+
+
+def governor_feedback(factor: float, moved: float, predicted: float, dt: float) -> float:
+    """The governor's next factor from its last period's measured and predicted tool step.
+
+    The servo response model (:data:`SERVO_RESPONSE_OFFSET`) is fitted on contact-free
+    periods; an arm that has accelerated for several periods can move further than
+    it predicts. The governor then keeps the tool speed ``GOVERNOR_SPEED_M_S /
+    factor``, where ``factor`` is the arm's measured tool step over the predicted one
+    in the last governed period (at least 1, at most :data:`GOVERNOR_FACTOR_MAX`); a
+    prediction under :data:`GOVERNOR_FEEDBACK_MIN_M_S` halves the factor's excess over
+    1 instead.
+
+    Args:
+        factor: The factor of the last period [1].
+        moved: The tool site's step over the last period from the arm's joints [m].
+        predicted: The step the governor predicted for them [m].
+        dt: Control period [s].
+
+    Returns:
+        The factor for this period [1].
+    """
+    if predicted < GOVERNOR_FEEDBACK_MIN_M_S * dt:
+        return 1.0 + 0.5 * (factor - 1.0)
+    return min(max(moved / predicted, 1.0), GOVERNOR_FACTOR_MAX)
+
+
 def servo_window(
     ctrl: np.ndarray, measured: np.ndarray, lead: np.ndarray, speed_limit: np.ndarray
 ) -> np.ndarray:

@@ -42,6 +42,7 @@ from primitives.executor.compliance import (
     SERVO_RESPONSE_VELOCITY,
     SERVO_WINDOW_LEADS,
     PushGovernor,
+    governor_feedback,
     servo_window,
     tool_speed_governor,
 )
@@ -282,6 +283,12 @@ class Executor:
         self._waist_lever = _waist_levers(model, self.ik, self._lever, self.control_dt)
         self._coast_gain = SERVO_RESPONSE_VELOCITY * self.control_dt
         self._governor_step = GOVERNOR_SPEED_M_S * self.control_dt * (1.0 - 1e-6)
+        # Per arm, the governor's feedback (compliance.governor_feedback): its factor,
+        # (sim time, measured joints, predicted arm tool step [m]) of its last period,
+        # and the step the cheap bound allows (the governor's, over the factor).
+        self._governor_factor = dict.fromkeys(ARMS, 1.0)
+        self._governor_last: dict[str, tuple[float, np.ndarray, float] | None] = dict.fromkeys(ARMS)
+        self._governor_arm_step = dict.fromkeys(ARMS, self._governor_step)
         # Whether v_cmd[arm] is the zeros a held arm gets (not rebuilt every period),
         # and a held arm's servo window (compliance.servo_window at its speed limit).
         self._v_zero = dict.fromkeys(ARMS, False)
@@ -870,14 +877,33 @@ class Executor:
         under ``compliance.GOVERNOR_SPEED_M_S``.
         """
         dofs = self._arm_dofs[arm]
-        mujoco.mj_jacSite(self.model, self.data, self._jac, None, self._sites[arm])
+        data, dt = self.data, self.control_dt
+        mujoco.mj_jacSite(self.model, data, self._jac, None, self._sites[arm])
         w = self._waist_dof
         drift = None
         if w is not None:
-            drift = self._jac[:, w] * (float(self.data.qvel[w]) * self.control_dt)
-        return tool_speed_governor(
-            offset, self.data.qvel[dofs], self._jac[:, dofs], self.control_dt, drift=drift
+            drift = self._jac[:, w] * (float(data.qvel[w]) * dt)
+        jac = self._jac[:, dofs]
+        qm = data.qpos[self._qslice[arm]]
+        velocity = data.qvel[dofs]
+        now = float(data.time)
+        last = self._governor_last[arm]
+        factor = self._governor_factor[arm]
+        if last is None or now - last[0] > 1.5 * dt:
+            factor = 1.0  # (not governed in the last period: no measured step to go on)
+        elif now - last[0] > 0.5 * dt:
+            moved = float(np.linalg.norm(jac @ (qm - last[1])))
+            factor = governor_feedback(factor, moved, last[2], dt)
+        # (else: called again in the same period; the factor stands)
+        self._governor_factor[arm] = factor
+        self._governor_arm_step[arm] = self._governor_step / factor
+        out = tool_speed_governor(
+            offset, velocity, jac, dt, GOVERNOR_SPEED_M_S / factor, drift=drift
         )
+        step = SERVO_RESPONSE_OFFSET * out
+        step += self._coast_gain * velocity
+        self._governor_last[arm] = (now, qm.copy(), float(np.linalg.norm(jac @ step)))
+        return out
 
     def _waist_bound(self, arm: str) -> float:
         """Bound on the tool step the waist's motion adds over a period [m]."""
@@ -893,7 +919,7 @@ class Executor:
         step = SERVO_RESPONSE_OFFSET * offset
         step += self._coast_gain * self.data.qvel[self._arm_dofs[arm]]
         np.abs(step, out=step)
-        if float(step @ self._lever[arm]) + self._waist_bound(arm) <= self._governor_step:
+        if float(step @ self._lever[arm]) + self._waist_bound(arm) <= self._governor_arm_step[arm]:
             return False  # (the bound: the governor would keep them)
         return self._govern(arm, offset) is not offset
 
@@ -972,7 +998,7 @@ class Executor:
         step *= b.lever
         reach = step.reshape(-1, 6).sum(axis=1).tolist()
         for k, arm in enumerate(moving):
-            if reach[k] + self._waist_bound(arm) > self._governor_step:
+            if reach[k] + self._waist_bound(arm) > self._governor_arm_step[arm]:
                 ctrl[6 * k : 6 * k + 6] = self._govern(arm, ctrl[6 * k : 6 * k + 6])
         ctrl += qm
         np.maximum(ctrl, b.ctrl_lo, out=ctrl)
