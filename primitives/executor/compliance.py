@@ -25,6 +25,8 @@ stays near the measured joint, and speeds up by at most its speed limit per
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 #: Servo window per joint, in leads x speed limit (lead = (kv + damping) / kp) [1].
@@ -44,6 +46,105 @@ PUSH_RECOVER: float = 0.05
 #: out of reach 4 cm for a second) no longer jumps from 0.1x to 0.8x its limit in two
 #: periods, which the servo followed at 1.19x (:func:`step_bounds`) [1].
 ACCELERATION_PERIODS: float = 4.0
+
+
+#: One control period's joint step of a servoed arm joint, as measured: about
+#: ``SERVO_RESPONSE_OFFSET * (target - joint) + SERVO_RESPONSE_VELOCITY * velocity * dt``
+#: per joint (shoulder_pan ... wrist_3; least squares over 12244 contact-free moving
+#: periods of colour copick episodes, both arms; the tool step it predicts through the
+#: Jacobian: measured / predicted median 1.00, p95 1.11 over periods faster than
+#: 0.8 m/s) (:func:`tool_speed_governor`).
+SERVO_RESPONSE_OFFSET = np.array([0.380, 0.461, 0.873, 0.623, 0.657, 0.984])
+SERVO_RESPONSE_VELOCITY = np.array([0.156, 0.133, 0.041, 0.247, 0.289, -0.179])
+#: The tool speed the governor keeps the predicted step under [m/s]: 0.85 of the
+#: 1 m/s cap, under the model's p95 error (1.11) (:func:`tool_speed_governor`).
+GOVERNOR_SPEED_M_S: float = 0.85
+
+
+def tool_speed_governor(
+    offset: np.ndarray,
+    velocity: np.ndarray,
+    jac_p: np.ndarray,
+    dt: float,
+    speed_max: float = GOVERNOR_SPEED_M_S,
+    drift: np.ndarray | None = None,
+) -> np.ndarray:
+    """One arm's servo offsets shrunk so that the predicted tool step stays under a speed.
+
+    The joints' step over the next period is predicted from the offsets and the
+    measured velocities (:data:`SERVO_RESPONSE_OFFSET`, :data:`SERVO_RESPONSE_VELOCITY`)
+    and mapped to the tool site through its Jacobian. A prediction over ``speed_max``
+    scales all the offsets by the largest factor in ``[0, 1]`` that brings it down to
+    ``speed_max`` (or the one that brings it closest; 0: the servo targets the measured
+    joints, and its damping brakes an arm that coasts faster). The tool's ``drift``
+    (a waist the arm's reaction turns) counts in the prediction. A joint that a
+    contact held back, with its servo target far ahead, then comes free at the speed
+    the tool may move instead of snapping at its own speed limit.
+
+    Args:
+        offset: Servo target minus measured position per joint [rad].
+        velocity: Measured joint velocities [rad/s].
+        jac_p: The tool site's positional Jacobian over the arm's joints (3 x 6).
+        dt: Control period [s].
+        speed_max: Tool speed bound [m/s].
+        drift: The tool site's step over the period from joints upstream of the arm
+            that it does not command (the waist, turned by the arm's reaction) [m];
+            None: none.
+
+    Returns:
+        ``offset`` or a scaled copy [rad].
+    """
+    step = SERVO_RESPONSE_OFFSET * offset
+    coast = SERVO_RESPONSE_VELOCITY * velocity
+    coast *= dt
+    p = jac_p @ (step + coast)
+    if drift is not None:
+        p += drift
+    cap2 = (speed_max * dt) ** 2
+    if float(p @ p) <= cap2:
+        return offset
+    u = jac_p @ step
+    w = p - u
+    a = float(u @ u)
+    if a < 1e-18:
+        return offset
+    b = float(u @ w)
+    c = float(w @ w) - cap2
+    disc = b * b - a * c
+    scale = (-b + math.sqrt(disc)) / a if disc >= 0.0 else -b / a
+    return offset * min(max(scale, 0.0), 1.0)
+
+
+#: The governor's feedback: the most its factor slows the tool speed it keeps [1],
+#: and the predicted tool speed under which a period's measured step does not count
+#: (too small a prediction to compare against) [m/s] (:func:`governor_feedback`).
+GOVERNOR_FACTOR_MAX: float = 1.5
+GOVERNOR_FEEDBACK_MIN_M_S: float = 0.4
+
+
+def governor_feedback(factor: float, moved: float, predicted: float, dt: float) -> float:
+    """The governor's next factor from its last period's measured and predicted tool step.
+
+    The servo response model (:data:`SERVO_RESPONSE_OFFSET`) is fitted on contact-free
+    periods; an arm that has accelerated for several periods can move further than
+    it predicts. The governor then keeps the tool speed ``GOVERNOR_SPEED_M_S /
+    factor``, where ``factor`` is the arm's measured tool step over the predicted one
+    in the last governed period (at least 1, at most :data:`GOVERNOR_FACTOR_MAX`); a
+    prediction under :data:`GOVERNOR_FEEDBACK_MIN_M_S` halves the factor's excess over
+    1 instead.
+
+    Args:
+        factor: The factor of the last period [1].
+        moved: The tool site's step over the last period from the arm's joints [m].
+        predicted: The step the governor predicted for them [m].
+        dt: Control period [s].
+
+    Returns:
+        The factor for this period [1].
+    """
+    if predicted < GOVERNOR_FEEDBACK_MIN_M_S * dt:
+        return 1.0 + 0.5 * (factor - 1.0)
+    return min(max(moved / predicted, 1.0), GOVERNOR_FACTOR_MAX)
 
 
 def servo_window(

@@ -36,10 +36,15 @@ from primitives.executor.actions import RUNNERS, Action
 from primitives.executor.arm import ArmContext, quat_from_matrix
 from primitives.executor.compliance import (
     ACCELERATION_PERIODS,
+    GOVERNOR_SPEED_M_S,
     PUSH_SPEED_FRACTION,
+    SERVO_RESPONSE_OFFSET,
+    SERVO_RESPONSE_VELOCITY,
     SERVO_WINDOW_LEADS,
     PushGovernor,
+    governor_feedback,
     servo_window,
+    tool_speed_governor,
 )
 from primitives.executor.contacts import ContactMonitor
 from primitives.executor.holds import HoldManager
@@ -233,6 +238,7 @@ class Executor:
         # Servo lead per arm joint [s]: (kv + joint damping) / kp of its position actuator.
         self._lead = {}
         self._ctrl_lo, self._ctrl_hi = {}, {}
+        self._jac = np.empty((3, model.nv))
         for a in ARMS:
             acts = self.ik.arms[a].actuators
             kp = model.actuator_gainprm[acts, 0]
@@ -262,6 +268,27 @@ class Executor:
         # Scratch configuration of the IK, and the qpos addresses of both arms' joints.
         self._q_ik = np.empty(model.nq)
         self._sites = {a: self.ik.arms[a].site for a in ARMS}
+        # Each arm's dofs as a slice (a view, no copy; hinges: contiguous like its qpos).
+        self._arm_dofs = {a: _as_slice(self.ik.arms[a].dofadr) for a in ARMS}
+        if any(sl is None for sl in self._arm_dofs.values()):
+            raise ExecutorError("an arm's joints are not contiguous in qvel")
+        # The tool speed governor's cheap bound: per joint, the most a unit step moves
+        # the tool site [m/rad] (_arm_levers), the coast term's gain, the step it allows
+        # (less a rounding margin: under it, the governor keeps the offsets as they are).
+        self._lever = _arm_levers(model, self.ik)
+        # The waist (uncommanded; the arms' reactions turn it): its dof, and per arm a
+        # bound on its axis's distance to the tool site [m] (_arm_levers, same way).
+        waist = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "torso/waist")
+        self._waist_dof = int(model.jnt_dofadr[waist]) if waist >= 0 else None
+        self._waist_lever = _waist_levers(model, self.ik, self._lever, self.control_dt)
+        self._coast_gain = SERVO_RESPONSE_VELOCITY * self.control_dt
+        self._governor_step = GOVERNOR_SPEED_M_S * self.control_dt * (1.0 - 1e-6)
+        # Per arm, the governor's feedback (compliance.governor_feedback): its factor,
+        # (sim time, measured joints, predicted arm tool step [m]) of its last period,
+        # and the step the cheap bound allows (the governor's, over the factor).
+        self._governor_factor = dict.fromkeys(ARMS, 1.0)
+        self._governor_last: dict[str, tuple[float, np.ndarray, float] | None] = dict.fromkeys(ARMS)
+        self._governor_arm_step = dict.fromkeys(ARMS, self._governor_step)
         # Whether v_cmd[arm] is the zeros a held arm gets (not rebuilt every period),
         # and a held arm's servo window (compliance.servo_window at its speed limit).
         self._v_zero = dict.fromkeys(ARMS, False)
@@ -829,7 +856,7 @@ class Executor:
             window = self._hold_window[arm]
             inside = np.maximum(ctrl, qm - window)
             np.minimum(inside, qm + window, out=inside)
-            if not np.count_nonzero(inside != ctrl):
+            if not np.count_nonzero(inside != ctrl) and not self._governed(arm, ctrl, qm):
                 return
         # Held: its servo target goes on to the held command (no lead), at most at the
         # speed limit.
@@ -838,8 +865,63 @@ class Executor:
         dmax = self._step_max[arm]
         ctrl = np.minimum(np.maximum(want, ctrl - dmax), ctrl + dmax)
         ctrl = servo_window(ctrl, qm, lead, limit)
+        ctrl = qm + self._govern(arm, ctrl - qm)
         data.ctrl[acts] = ctrl
         self._ctrl_settling[arm] = bool(np.count_nonzero(np.abs(ctrl - want) > 1e-12))
+
+    def _govern(self, arm: str, offset: np.ndarray) -> np.ndarray:
+        """An arm's servo offsets (target minus measured) under the tool speed governor.
+
+        ``compliance.tool_speed_governor`` with the tool site's Jacobian at the
+        measured joints: the arm's predicted tool step over the next period stays
+        under ``compliance.GOVERNOR_SPEED_M_S``.
+        """
+        dofs = self._arm_dofs[arm]
+        data, dt = self.data, self.control_dt
+        mujoco.mj_jacSite(self.model, data, self._jac, None, self._sites[arm])
+        w = self._waist_dof
+        drift = None
+        if w is not None:
+            drift = self._jac[:, w] * (float(data.qvel[w]) * dt)
+        jac = self._jac[:, dofs]
+        qm = data.qpos[self._qslice[arm]]
+        velocity = data.qvel[dofs]
+        now = float(data.time)
+        last = self._governor_last[arm]
+        factor = self._governor_factor[arm]
+        if last is None or now - last[0] > 1.5 * dt:
+            factor = 1.0  # (not governed in the last period: no measured step to go on)
+        elif now - last[0] > 0.5 * dt:
+            moved = float(np.linalg.norm(jac @ (qm - last[1])))
+            factor = governor_feedback(factor, moved, last[2], dt)
+        # (else: called again in the same period; the factor stands)
+        self._governor_factor[arm] = factor
+        self._governor_arm_step[arm] = self._governor_step / factor
+        out = tool_speed_governor(
+            offset, velocity, jac, dt, GOVERNOR_SPEED_M_S / factor, drift=drift
+        )
+        step = SERVO_RESPONSE_OFFSET * out
+        step += self._coast_gain * velocity
+        self._governor_last[arm] = (now, qm.copy(), float(np.linalg.norm(jac @ step)))
+        return out
+
+    def _waist_bound(self, arm: str) -> float:
+        """Bound on the tool step the waist's motion adds over a period [m]."""
+        if self._waist_dof is None:
+            return 0.0
+        return self._waist_lever[arm] * abs(float(self.data.qvel[self._waist_dof]))
+
+    def _governed(self, arm: str, ctrl: np.ndarray, qm: np.ndarray) -> bool:
+        """Whether the governor would shrink a held arm's servo offsets."""
+        offset = ctrl - qm
+        if float(np.max(np.abs(offset))) < 1e-4:
+            return False
+        step = SERVO_RESPONSE_OFFSET * offset
+        step += self._coast_gain * self.data.qvel[self._arm_dofs[arm]]
+        np.abs(step, out=step)
+        if float(step @ self._lever[arm]) + self._waist_bound(arm) <= self._governor_arm_step[arm]:
+            return False  # (the bound: the governor would keep them)
+        return self._govern(arm, offset) is not offset
 
     def _command_joints(
         self,
@@ -906,6 +988,19 @@ class Executor:
         np.maximum(ctrl, lo, out=ctrl)
         np.add(qm, b.window, out=lo)
         np.minimum(ctrl, lo, out=ctrl)
+        # The tool speed governor (compliance.tool_speed_governor) on the offsets from
+        # the measured joints, for the arms whose bound on the predicted tool step
+        # (each joint's step times its lever, b.lever) passes the governor's speed.
+        ctrl -= qm
+        step = b.response * ctrl
+        step += b.coast * self.data.qvel.take(b.dofadr)
+        np.abs(step, out=step)
+        step *= b.lever
+        reach = step.reshape(-1, 6).sum(axis=1).tolist()
+        for k, arm in enumerate(moving):
+            if reach[k] + self._waist_bound(arm) > self._governor_arm_step[arm]:
+                ctrl[6 * k : 6 * k + 6] = self._govern(arm, ctrl[6 * k : 6 * k + 6])
+        ctrl += qm
         np.maximum(ctrl, b.ctrl_lo, out=ctrl)
         np.minimum(ctrl, b.ctrl_hi, out=ctrl)
         self.data.ctrl.put(b.actuators, ctrl)
@@ -972,6 +1067,10 @@ class _ArmBundle:
             at the speed limit ``step_max / dt``).
         zero: Zeros, one per joint.
         dt: The control period [s], one per joint.
+        response: ``compliance.SERVO_RESPONSE_OFFSET`` per joint [1].
+        coast: ``compliance.SERVO_RESPONSE_VELOCITY`` times the period per joint [s].
+        lever: Bound on each joint's axis distance to its tool site [m]
+            (``_arm_levers``).
     """
 
     qadr: np.ndarray
@@ -990,6 +1089,9 @@ class _ArmBundle:
     window: np.ndarray
     zero: np.ndarray
     dt: np.ndarray
+    response: np.ndarray
+    coast: np.ndarray
+    lever: np.ndarray
 
     @classmethod
     def of(cls, ex: Executor, arms: tuple[str, ...]) -> _ArmBundle:
@@ -1016,7 +1118,55 @@ class _ArmBundle:
             window=SERVO_WINDOW_LEADS * lead * speed,
             zero=np.zeros(len(qadr)),
             dt=np.full(len(qadr), ex.control_dt),
+            response=np.tile(SERVO_RESPONSE_OFFSET, len(arms)),
+            coast=np.tile(ex._coast_gain, len(arms)),
+            lever=np.concatenate([ex._lever[a] for a in arms]),
         )
+
+
+def _arm_levers(model: mujoco.MjModel, ik: DualArmIK) -> dict[str, np.ndarray]:
+    """Per arm joint, a bound on the distance from its axis to the tool site [m].
+
+    A hinge's column of the site's positional Jacobian is ``axis x (site - anchor)``,
+    no longer than the anchor's distance to the site, which is at most the sum of the
+    distances from each joint's anchor to the next one's and from the last to the site:
+    each of those is fixed whatever the joints (both anchors lie on axes fixed in the
+    same body). Measured at the model's reference configuration.
+    """
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    out = {}
+    for arm in ARMS:
+        idx = ik.arms[arm]
+        joints = [int(j) for j in model.dof_jntid[idx.dofadr]]
+        points = [data.xanchor[j] for j in joints] + [data.site_xpos[idx.site]]
+        gaps = [float(np.linalg.norm(b - a)) for a, b in zip(points[:-1], points[1:], strict=True)]
+        out[arm] = np.cumsum(gaps[::-1])[::-1].copy()
+    return out
+
+
+def _waist_levers(
+    model: mujoco.MjModel, ik: DualArmIK, lever: dict[str, np.ndarray], dt: float
+) -> dict[str, float]:
+    """Per arm, a bound on the waist's axis distance to the tool site times the period [m s].
+
+    As in ``_arm_levers``: the distance from the waist's axis to the arm's first anchor
+    (both fixed in the torso) plus the first joint's lever.
+    """
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "torso/waist")
+    out = dict.fromkeys(ARMS, 0.0)
+    if j < 0:
+        return out
+    waist, axis = data.xanchor[j], data.xaxis[j]
+    for arm in ARMS:
+        first = int(model.dof_jntid[ik.arms[arm].dofadr[0]])
+        r = data.xanchor[first] - waist
+        r -= (r @ axis) * axis
+        gap = float(np.linalg.norm(r))
+        out[arm] = (gap + float(lever[arm][0])) * dt
+    return out
 
 
 def _as_slice(index: np.ndarray) -> slice | None:
