@@ -46,7 +46,7 @@ from primitives.executor.compliance import (
     servo_window,
     tool_speed_governor,
 )
-from primitives.executor.contacts import ContactMonitor
+from primitives.executor.contacts import ARM_LEFT, ARM_RIGHT, ContactMonitor
 from primitives.executor.holds import HoldManager
 from primitives.executor.ik import ARMS, MIN_DISTANCE_M, DualArmIK
 from primitives.executor.result import CONTACT_KINDS, Reason, Result, Status, make_result
@@ -218,6 +218,9 @@ class Executor:
         tool_bodies = {"right": model.body("right/hand").id, "left": model.body("left/cutter").id}
         self.holds = HoldManager(model, data, tool_bodies)
         self.contacts = ContactMonitor(model)
+        # Each geom's body, and each arm's contact category (_dragging_held).
+        self._geom_body = model.geom_bodyid.copy()
+        self._arm_category = {"left": ARM_LEFT, "right": ARM_RIGHT}
         self.claw_site = model.site("left/claw_center").id
         #: Per arm, the bodies of the tool's fingers (claws), for the clamp test.
         self.finger_bodies = {
@@ -923,6 +926,43 @@ class Executor:
             return False  # (the bound: the governor would keep them)
         return self._govern(arm, offset) is not offset
 
+    def _dragging_held(self, moving: tuple[str, ...]) -> tuple[str, ...] | None:
+        """The moving arms that touch a body the other, held, arm's tool holds.
+
+        A held body (a leaf) is fixed to the holding tool; an arm that pushes it drags
+        the holding arm through the hold (hard 50: the cutter arm's wrist on the held
+        leaf back-drove the right wrist past its motor's 28 N m, its tool at 1.08 m/s).
+        Such an arm slows as a pushed arm does (``compliance.PushGovernor``).
+
+        Returns:
+            Those arms, or None (the common case: no held arm holds a body, or no
+            moving arm touches it).
+        """
+        held = self.holds.held
+        if len(moving) == len(ARMS) or held[ARMS[0]] is None and held[ARMS[1]] is None:
+            return None
+        data = self.data
+        ncon = data.ncon
+        if ncon == 0:
+            return None
+        out = None
+        for arm in moving:
+            other = ARMS[1] if arm == ARMS[0] else ARMS[0]
+            body = held[other]
+            if body is None:
+                continue
+            geoms = data.contact.geom[:ncon]
+            touching = self._geom_body.take(geoms) == body
+            if not np.count_nonzero(touching):
+                continue
+            cat = self.contacts.categories.take(geoms)
+            mine = cat == self._arm_category[arm]
+            hit = (touching[:, 0] & mine[:, 1]) | (touching[:, 1] & mine[:, 0])
+            hit &= data.contact.dist[:ncon] <= 0.0
+            if np.count_nonzero(hit):
+                out = (arm,) if out is None else (*out, arm)
+        return out
+
     def _command_joints(
         self,
         moving: tuple[str, ...],
@@ -951,10 +991,12 @@ class Executor:
             away *= self.data.qvel.take(b.dofadr)
             pushed &= away > b.push_speed
             any_pushed = np.count_nonzero(pushed)
-        if any_pushed:
-            flags = pushed.tolist()
+        dragging = self._dragging_held(moving)
+        if any_pushed or dragging:
+            flags = pushed.tolist() if any_pushed else [False] * len(step)
             for k, arm in enumerate(moving):
-                scale = self.push[arm].record(any(flags[6 * k : 6 * k + 6]))
+                drag = dragging is not None and arm in dragging
+                scale = self.push[arm].record(drag or any(flags[6 * k : 6 * k + 6]))
                 if scale != 1.0:
                     step[6 * k : 6 * k + 6] *= scale
         else:
