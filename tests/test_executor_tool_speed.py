@@ -120,7 +120,15 @@ def test_joint_speed_watch_measures_both_tool_sites():
 #: Colour moderate 6: the left arm's place turned the torso (the waist, which no
 #: primitive commands) by its shoulder_pan's reaction, 0.3 m/s more at the tool (1.10 m/s
 #: with the governor before it counted the waist's motion, 1.31 m/s without a governor).
-FAST_EPISODES = [(31, "easy", "oracle"), (1, "moderate", "oracle"), (6, "moderate", "color")]
+#: Colour hard 50: the cutter arm's cut swept its wrist into the leaf the idle right hand
+#: held; the leaf's hold back-drove the right wrist past its motor (1.08 m/s before the
+#: executor slowed an arm that touches a body the other hand holds).
+FAST_EPISODES = [
+    (31, "easy", "oracle"),
+    (1, "moderate", "oracle"),
+    (6, "moderate", "color"),
+    (50, "hard", "color"),
+]
 
 
 @pytest.mark.parametrize(("seed", "difficulty", "perceiver"), FAST_EPISODES)

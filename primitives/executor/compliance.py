@@ -40,6 +40,13 @@ PUSH_DECREASE: float = 0.5
 PUSH_MIN_SCALE: float = 0.05
 #: ... and grows back by this per period without a push (full speed in 20 periods) [1].
 PUSH_RECOVER: float = 0.05
+#: An arm that touches the body the other, held, arm's tool holds is pushed (its
+#: :class:`PushGovernor` slows it) while a joint of the holding arm moves faster than
+#: this fraction of its speed limit: the held body drags the holding arm through its
+#: hold (hard 50: the cutter arm's wrist on the held leaf back-drove the right wrist past
+#: its motor's 28 N m, its wrist at up to 1.5x its speed limit; over the 0.3 s before,
+#: with the leaf held and not dragged, the hand's joints moved at under 0.03x) [1].
+HELD_DRAG_SPEED_FRACTION: float = 0.1
 #: A commanded joint speeds up from rest to its speed limit in no fewer periods than
 #: this: 78 rad/s^2 at 3.14 rad/s and 10 ms, above 99.9 %
 #: of the plans' own changes; an IK freed from a constraint (a reach whose target was

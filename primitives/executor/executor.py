@@ -37,6 +37,7 @@ from primitives.executor.arm import ArmContext, quat_from_matrix
 from primitives.executor.compliance import (
     ACCELERATION_PERIODS,
     GOVERNOR_SPEED_M_S,
+    HELD_DRAG_SPEED_FRACTION,
     PUSH_SPEED_FRACTION,
     SERVO_RESPONSE_OFFSET,
     SERVO_RESPONSE_VELOCITY,
@@ -221,6 +222,7 @@ class Executor:
         # Each geom's body, and each arm's contact category (_dragging_held).
         self._geom_body = model.geom_bodyid.copy()
         self._arm_category = {"left": ARM_LEFT, "right": ARM_RIGHT}
+        self._drag_speed = {a: HELD_DRAG_SPEED_FRACTION * self.joint_speed_limit(a) for a in ARMS}
         self.claw_site = model.site("left/claw_center").id
         #: Per arm, the bodies of the tool's fingers (claws), for the clamp test.
         self.finger_bodies = {
@@ -950,6 +952,10 @@ class Executor:
             other = ARMS[1] if arm == ARMS[0] else ARMS[0]
             body = held[other]
             if body is None:
+                continue
+            # (only while the holding arm is being moved: it stands still when held)
+            speed = np.abs(data.qvel[self._arm_dofs[other]])
+            if not np.count_nonzero(speed > self._drag_speed[other]):
                 continue
             geoms = data.contact.geom[:ncon]
             touching = self._geom_body.take(geoms) == body
