@@ -16,7 +16,10 @@ allow (a cutter pushing a fruit aside):
   than :data:`PUSH_SPEED_FRACTION` of its limit, the arm's commanded steps shrink
   (:data:`PUSH_DECREASE` per period, to :data:`PUSH_MIN_SCALE`) and grow back by
   :data:`PUSH_RECOVER` per period once it stops: the arm sweeping a leaf or a truss
-  along is what back-drives the joint, so a slower sweep back-drives it slower.
+  along is what back-drives the joint, so a slower sweep back-drives it slower. An arm
+  that drags the body the other, held, arm holds (it touches it while the holding arm's
+  joints move: :data:`HELD_DRAG_SPEED_FRACTION`) counts as pushed too: the body's hold
+  back-drives the other arm.
 
 And :func:`step_bounds` gives the IK's QP the per-joint step bounds of the command (it
 stays near the measured joint, and speeds up by at most its speed limit per

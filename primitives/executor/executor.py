@@ -929,12 +929,15 @@ class Executor:
         return self._govern(arm, offset) is not offset
 
     def _dragging_held(self, moving: tuple[str, ...]) -> tuple[str, ...] | None:
-        """The moving arms that touch a body the other, held, arm's tool holds.
+        """The moving arms that drag the body the other, held, arm's tool holds.
 
         A held body (a leaf) is fixed to the holding tool; an arm that pushes it drags
         the holding arm through the hold (hard 50: the cutter arm's wrist on the held
         leaf back-drove the right wrist past its motor's 28 N m, its tool at 1.08 m/s).
-        Such an arm slows as a pushed arm does (``compliance.PushGovernor``).
+        An arm drags it while it touches the body and a joint of the holding arm moves
+        faster than ``compliance.HELD_DRAG_SPEED_FRACTION`` of its speed limit (a held
+        arm stands still); it then slows as a pushed arm does
+        (``compliance.PushGovernor``).
 
         Returns:
             Those arms, or None (the common case: no held arm holds a body, or no
