@@ -48,8 +48,11 @@ PUSH_RECOVER: float = 0.05
 #: this fraction of its speed limit: the held body drags the holding arm through its
 #: hold (hard 50: the cutter arm's wrist on the held leaf back-drove the right wrist past
 #: its motor's 28 N m, its wrist at up to 1.5x its speed limit; over the 0.3 s before,
-#: with the leaf held and not dragged, the hand's joints moved at under 0.03x) [1].
-HELD_DRAG_SPEED_FRACTION: float = 0.1
+#: with the leaf held and not dragged, the hand's joints moved at under 0.03x). At
+#: 0.1x a cutter rubbing a held leaf slowed on most leaf-held cuts (the hand rocks at
+#: 0.1-0.15x) and oracle moderate 1 lost its truss on the let-go path; 0.3x slows
+#: only the drags that move the hand fast [1].
+HELD_DRAG_SPEED_FRACTION: float = 0.3
 #: A commanded joint speeds up from rest to its speed limit in no fewer periods than
 #: this: 78 rad/s^2 at 3.14 rad/s and 10 ms, above 99.9 %
 #: of the plans' own changes; an IK freed from a constraint (a reach whose target was
