@@ -16,7 +16,10 @@ allow (a cutter pushing a fruit aside):
   than :data:`PUSH_SPEED_FRACTION` of its limit, the arm's commanded steps shrink
   (:data:`PUSH_DECREASE` per period, to :data:`PUSH_MIN_SCALE`) and grow back by
   :data:`PUSH_RECOVER` per period once it stops: the arm sweeping a leaf or a truss
-  along is what back-drives the joint, so a slower sweep back-drives it slower.
+  along is what back-drives the joint, so a slower sweep back-drives it slower. An arm
+  that drags the body the other, held, arm holds (it touches it while the holding arm's
+  joints move: :data:`HELD_DRAG_SPEED_FRACTION`) counts as pushed too: the body's hold
+  back-drives the other arm.
 
 And :func:`step_bounds` gives the IK's QP the per-joint step bounds of the command (it
 stays near the measured joint, and speeds up by at most its speed limit per
@@ -40,6 +43,16 @@ PUSH_DECREASE: float = 0.5
 PUSH_MIN_SCALE: float = 0.05
 #: ... and grows back by this per period without a push (full speed in 20 periods) [1].
 PUSH_RECOVER: float = 0.05
+#: An arm that touches the body the other, held, arm's tool holds is pushed (its
+#: :class:`PushGovernor` slows it) while a joint of the holding arm moves faster than
+#: this fraction of its speed limit: the held body drags the holding arm through its
+#: hold (hard 50: the cutter arm's wrist on the held leaf back-drove the right wrist past
+#: its motor's 28 N m, its wrist at up to 1.5x its speed limit; over the 0.3 s before,
+#: with the leaf held and not dragged, the hand's joints moved at under 0.03x). At
+#: 0.1x a cutter rubbing a held leaf slowed on most leaf-held cuts (the hand rocks at
+#: 0.1-0.15x) and oracle moderate 1 lost its truss on the let-go path; 0.3x slows
+#: only the drags that move the hand fast [1].
+HELD_DRAG_SPEED_FRACTION: float = 0.3
 #: A commanded joint speeds up from rest to its speed limit in no fewer periods than
 #: this: 78 rad/s^2 at 3.14 rad/s and 10 ms, above 99.9 %
 #: of the plans' own changes; an IK freed from a constraint (a reach whose target was
