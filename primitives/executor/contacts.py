@@ -19,6 +19,8 @@ import numpy as np
 
 #: Geom categories.
 ARM_LEFT, ARM_RIGHT, ROBOT, FRUIT, PLANT, ENV, OTHER = range(7)
+#: Each arm's geom category.
+ARM_CATEGORY: dict[str, int] = {"left": ARM_LEFT, "right": ARM_RIGHT}
 
 _FRUIT = re.compile(r"(^|/)fruit\d*($|/|_)")
 
@@ -73,7 +75,7 @@ def _kind(a: int, b: int) -> tuple[str, str | None] | None:
 
     Returns None for contacts that are not counted; the arm is None for arm-arm.
     """
-    arms = {ARM_LEFT: "left", ARM_RIGHT: "right"}
+    arms = {c: arm for arm, c in ARM_CATEGORY.items()}
     if a in arms and b in arms:
         return ("arm_arm", None) if a != b else None
     if b in arms:

@@ -47,7 +47,7 @@ from primitives.executor.compliance import (
     servo_window,
     tool_speed_governor,
 )
-from primitives.executor.contacts import ARM_LEFT, ARM_RIGHT, ContactMonitor
+from primitives.executor.contacts import ARM_CATEGORY, ContactMonitor
 from primitives.executor.holds import HoldManager
 from primitives.executor.ik import ARMS, MIN_DISTANCE_M, DualArmIK
 from primitives.executor.result import CONTACT_KINDS, Reason, Result, Status, make_result
@@ -219,9 +219,8 @@ class Executor:
         tool_bodies = {"right": model.body("right/hand").id, "left": model.body("left/cutter").id}
         self.holds = HoldManager(model, data, tool_bodies)
         self.contacts = ContactMonitor(model)
-        # Each geom's body, and each arm's contact category (_dragging_held).
+        # Each geom's body (_dragging_held).
         self._geom_body = model.geom_bodyid.copy()
-        self._arm_category = {"left": ARM_LEFT, "right": ARM_RIGHT}
         self._drag_speed = {a: HELD_DRAG_SPEED_FRACTION * self.joint_speed_limit(a) for a in ARMS}
         self.claw_site = model.site("left/claw_center").id
         #: Per arm, the bodies of the tool's fingers (claws), for the clamp test.
@@ -278,14 +277,13 @@ class Executor:
         if any(sl is None for sl in self._arm_dofs.values()):
             raise ExecutorError("an arm's joints are not contiguous in qvel")
         # The tool speed governor's cheap bound: per joint, the most a unit step moves
-        # the tool site [m/rad] (_arm_levers), the coast term's gain, the step it allows
+        # the tool site [m/rad] (_tool_levers), the coast term's gain, the step it allows
         # (less a rounding margin: under it, the governor keeps the offsets as they are).
-        self._lever = _arm_levers(model, self.ik)
         # The waist (uncommanded; the arms' reactions turn it): its dof, and per arm a
-        # bound on its axis's distance to the tool site [m] (_arm_levers, same way).
+        # bound on its axis's distance to the tool site times the period [m s].
         waist = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "torso/waist")
         self._waist_dof = int(model.jnt_dofadr[waist]) if waist >= 0 else None
-        self._waist_lever = _waist_levers(model, self.ik, self._lever, self.control_dt)
+        self._lever, self._waist_lever = _tool_levers(model, self.ik, waist, self.control_dt)
         self._coast_gain = SERVO_RESPONSE_VELOCITY * self.control_dt
         self._governor_step = GOVERNOR_SPEED_M_S * self.control_dt * (1.0 - 1e-6)
         # Per arm, the governor's feedback (compliance.governor_feedback): its factor,
@@ -965,7 +963,7 @@ class Executor:
             if not np.count_nonzero(touching):
                 continue
             cat = self.contacts.categories.take(geoms)
-            mine = cat == self._arm_category[arm]
+            mine = cat == ARM_CATEGORY[arm]
             hit = (touching[:, 0] & mine[:, 1]) | (touching[:, 1] & mine[:, 0])
             hit &= data.contact.dist[:ncon] <= 0.0
             if np.count_nonzero(hit):
@@ -1121,7 +1119,7 @@ class _ArmBundle:
         response: ``compliance.SERVO_RESPONSE_OFFSET`` per joint [1].
         coast: ``compliance.SERVO_RESPONSE_VELOCITY`` times the period per joint [s].
         lever: Bound on each joint's axis distance to its tool site [m]
-            (``_arm_levers``).
+            (``_tool_levers``).
     """
 
     qadr: np.ndarray
@@ -1175,49 +1173,36 @@ class _ArmBundle:
         )
 
 
-def _arm_levers(model: mujoco.MjModel, ik: DualArmIK) -> dict[str, np.ndarray]:
-    """Per arm joint, a bound on the distance from its axis to the tool site [m].
+def _tool_levers(
+    model: mujoco.MjModel, ik: DualArmIK, waist: int, dt: float
+) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+    """Bounds on how far a joint's motion moves each arm's tool site.
 
-    A hinge's column of the site's positional Jacobian is ``axis x (site - anchor)``,
-    no longer than the anchor's distance to the site, which is at most the sum of the
+    Per arm joint, a bound on the distance from its axis to the tool site [m]: a
+    hinge's column of the site's positional Jacobian is ``axis x (site - anchor)``, no
+    longer than the anchor's distance to the site, which is at most the sum of the
     distances from each joint's anchor to the next one's and from the last to the site:
     each of those is fixed whatever the joints (both anchors lie on axes fixed in the
-    same body). Measured at the model's reference configuration.
+    same body). Per arm, the same for the ``waist`` joint (-1: none, 0) times ``dt``
+    [m s]: the distance from the waist's axis to the arm's first anchor (both fixed in
+    the torso) plus the first joint's bound. Measured at the reference configuration.
     """
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
-    out = {}
+    lever: dict[str, np.ndarray] = {}
+    waist_lever = dict.fromkeys(ARMS, 0.0)
     for arm in ARMS:
         idx = ik.arms[arm]
         joints = [int(j) for j in model.dof_jntid[idx.dofadr]]
         points = [data.xanchor[j] for j in joints] + [data.site_xpos[idx.site]]
         gaps = [float(np.linalg.norm(b - a)) for a, b in zip(points[:-1], points[1:], strict=True)]
-        out[arm] = np.cumsum(gaps[::-1])[::-1].copy()
-    return out
-
-
-def _waist_levers(
-    model: mujoco.MjModel, ik: DualArmIK, lever: dict[str, np.ndarray], dt: float
-) -> dict[str, float]:
-    """Per arm, a bound on the waist's axis distance to the tool site times the period [m s].
-
-    As in ``_arm_levers``: the distance from the waist's axis to the arm's first anchor
-    (both fixed in the torso) plus the first joint's lever.
-    """
-    data = mujoco.MjData(model)
-    mujoco.mj_kinematics(model, data)
-    j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "torso/waist")
-    out = dict.fromkeys(ARMS, 0.0)
-    if j < 0:
-        return out
-    waist, axis = data.xanchor[j], data.xaxis[j]
-    for arm in ARMS:
-        first = int(model.dof_jntid[ik.arms[arm].dofadr[0]])
-        r = data.xanchor[first] - waist
-        r -= (r @ axis) * axis
-        gap = float(np.linalg.norm(r))
-        out[arm] = (gap + float(lever[arm][0])) * dt
-    return out
+        lever[arm] = np.cumsum(gaps[::-1])[::-1].copy()
+        if waist >= 0:
+            axis = data.xaxis[waist]
+            r = data.xanchor[joints[0]] - data.xanchor[waist]
+            r -= (r @ axis) * axis
+            waist_lever[arm] = (float(np.linalg.norm(r)) + float(lever[arm][0])) * dt
+    return lever, waist_lever
 
 
 def _as_slice(index: np.ndarray) -> slice | None:
