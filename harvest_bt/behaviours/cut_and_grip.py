@@ -304,12 +304,12 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             return []
         channel = self.service("channel")
         pose = getattr(channel.executor, "commanded_tool_pose", None)
+        other = "right" if self.arm == "left" else "left"
         cutter = hand = None
         if callable(pose):
             cutter = [float(c) for c in pose(self.arm)[0]]
-            hand = [float(c) for c in pose("right" if self.arm == "left" else "left")[0]]
+            hand = [float(c) for c in pose(other)[0]]
         else:
-            other = "right" if self.arm == "left" else "left"
             targets = [
                 r.json["target"]
                 for r in channel.sent
