@@ -499,14 +499,14 @@ def test_truss_cut_without_the_claws_around_it_drops(how):
     if how == "claws_too_wide":
         cut["grip_width"] = 0.03  # they stop 30 mm apart, the peduncle is 8 mm thick
     else:
-        # The cut 20 mm further along the peduncle, towards the truss: the blades are
+        # The cut 27 mm further along the peduncle, towards the truss: the blades are
         # still within tolerance of its cuttable span, the claws (on the truss side of
-        # the blades) are past its end. 15 to 25 mm all drop; 10 mm cuts and holds, 30 mm
-        # is outside the blades' tolerance. (Tilting the blades' axis instead, as this
+        # the blades, their pads 8-20 mm behind them) are past its end. 26 and 28 mm
+        # drop; 24 mm cuts and holds, 30 mm is outside the blades' tolerance. (Tilting the blades' axis instead, as this
         # test did before the 2026-12-24 scenes, now has the claws push the peduncle
         # out of the blades' span first: cut_blocked.)
         axis = np.asarray(cut["cut_axis"], float)
-        cut["target"] = (np.asarray(cut["target"]) + 0.020 * axis).tolist()
+        cut["target"] = (np.asarray(cut["target"]) + 0.027 * axis).tolist()
     body = ex.model.body("plant2/truss1").id
     z0 = float(ex.data.xipos[body][2])
     r = _run(ex, ex.submit(cut))

@@ -13,8 +13,8 @@ from harvest_bt.scene import generate
 from primitives.executor import Executor
 from primitives.executor.ik import FRUIT_CLEAR_ARMS, FRUIT_CLEARANCE_M, fruit_geoms
 
-#: The contact parts: they work next to the fruit and are not watched against them.
-CONTACT_PARTS = {"claw_a_link", "claw_b_link", "finger_a_link", "finger_b_link"}
+#: The contact parts: the claws close next to the top fruit and are not watched.
+CONTACT_PARTS = {"claw_a_link", "claw_b_link"}
 
 
 @pytest.fixture(scope="module")

@@ -66,7 +66,7 @@ LEAF_BLOCK_M: float = 0.003
 #: [m] ...
 CLAW_REACH_M: float = 0.012
 #: ... and within the pads' half-width plus the peduncle radius along tool y [m].
-CLAW_HALF_WIDTH_M: float = 0.012
+CLAW_HALF_WIDTH_M: float = 0.010
 #: Depth range of the pads along the tool axis, relative to the claw centre [m].
 CLAW_DEPTH_M: tuple[float, float] = (-0.027, 0.008)
 #: The claws hold the peduncle only if they close to within this of its thickness [m].

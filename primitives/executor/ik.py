@@ -245,20 +245,22 @@ CUTTER_SELF_DISTANCE_M: float = 0.002
 #: Minimum distance of an arm's links and tool bodies from the fruit of a hanging truss
 #: [m] (the IK adds :data:`TRACKING_MARGIN_M`): a truss hangs welded to its stem, so an
 #: arm that leans on its fruit crushes them (hundreds of newtons measured, integration
-#: notes 18). The contact parts (the cutter's claws, the hand's fingers) are not watched:
-#: they work at the peduncle and the leaf, next to the fruit.
+#: notes 18). The cutter's claws are not watched: they close on the peduncle, next to
+#: the top fruit. The hand's fingers are (their leaf grasps and their way home pressed
+#: fruit at 60-150 N: colour copick seeds 0-49, uncrushed harvests moderate 16 -> 22 of
+#: 50, hard 21 -> 25, the same harvests; integration notes 20).
 FRUIT_CLEARANCE_M: float = 0.002
 #: The arms kept off the fruit: the hand, whose work is the leaves (its leaf grasps
-#: ploughed through trusses to the leaf behind them: 100-660 N). Not yet the cutter: at
-#: many cut points its housing (front face 27 mm behind the blades) must overlap the top
-#: fruit (integration notes 18), so its cuts would stop short.
+#: ploughed through trusses to the leaf behind them: 100-660 N). Not yet the cutter's
+#: arm: on one-truss plants it helps (uncrushed harvests 22/25 -> 33/34 of 50 on
+#: moderate/hard), but where a plant carries two trusses its forearm must pass the
+#: neighbour's fruit to reach a cut, and the default scene's cuts stop short
+#: (integration notes 20).
 FRUIT_CLEAR_ARMS: tuple[str, ...] = ("right",)
 #: Tool bodies (without arm prefix) that may touch fruit (not in ``arm_fruit`` pairs).
 _FRUIT_CONTACT_BODIES: tuple[str, ...] = (
     "claw_a_link",
     "claw_b_link",
-    "finger_a_link",
-    "finger_b_link",
 )
 #: Minimum distances per kind of watched pair [m]: between the arms; between an arm
 #: and the robot's own base, torso and head; between an arm's links and the rigid

@@ -12,11 +12,15 @@
   equal. Actuator "claw": tendon "claw_width" = claw_a + claw_b, ctrl = opening width
   in [m], 0 .. 0.06; grip force <= 15 N.
   Site "tcp": the blade crossing point, 8 mm in from the blade tips (blades and claws
-  35 mm long, ending at z = 0.095). Site "claw_center": between the claw pads, 20 mm
-  behind the blades along -y, level with the tcp. The body is kept small so that the
-  blades can get around a peduncle a few cm from the stem: its box ends 4 mm past the
-  blades on the stem side (+y; it used to reach 15 mm past them, and the cutter met the
-  stem before its blades reached cut points 3-4 cm from it).
+  35 mm long, ending at z = 0.095). Site "claw_center": between the claw pads, 14 mm
+  behind the blades along -y, level with the tcp; the pads (12 mm wide) span 8-20 mm
+  behind them. The body is kept small so that the blades can get around a peduncle a
+  few cm from the stem: its box ends 4 mm past the blades on the stem side (+y; it used
+  to reach 15 mm past them, and the cutter met the stem before its blades reached cut
+  points 3-4 cm from it), and 30 mm behind them on the truss side (-y). The top fruit
+  of a truss hangs 50-70 mm along the peduncle from the cut point: with the box
+  reaching 45 mm and the claws 22-38 mm behind the blades (before 2026-12-24), the
+  housing and claws pressed it at most cuts (colour copick seeds 0-49: 100-300 N).
 -->
 <mujoco model="cutter_gripper">
   <compiler angle="radian" autolimits="true"/>
@@ -38,8 +42,8 @@
     <body name="cutter" childclass="cutter" gravcomp="1">
       <inertial mass="0.5" pos="0 0 0.03" diaginertia="0.0006 0.0006 0.0004"/>
       <geom class="cutter_visual" type="cylinder" size="0.035 0.01" pos="0 0 0.01"/>
-      <geom class="cutter_visual" type="box" size="0.035 0.0255 0.02" pos="0 -0.0095 0.04"/>
-      <geom class="cutter_collision" type="box" size="0.035 0.0255 0.02" pos="0 -0.0095 0.04"/>
+      <geom class="cutter_visual" type="box" size="0.035 0.018 0.02" pos="0 -0.002 0.04"/>
+      <geom class="cutter_collision" type="box" size="0.035 0.018 0.02" pos="0 -0.002 0.04"/>
       <!-- blades at the tip (y in [-0.01, 0.01]) -->
       <body name="blade_a_link" pos="0 0.012 0.06" gravcomp="1">
         <inertial mass="0.03" pos="0.02 0 0.03" diaginertia="1e-5 1e-5 1e-5"/>
@@ -56,22 +60,22 @@
         
       </body>
       <!-- claws 20 mm behind the blades along -y -->
-      <body name="claw_a_link" pos="0 -0.02 0.06" gravcomp="1">
+      <body name="claw_a_link" pos="0 -0.004 0.06" gravcomp="1">
         <inertial mass="0.04" pos="0.01 0 0.03" diaginertia="1e-5 1e-5 1e-5"/>
         <joint name="claw_a" axis="1 0 0" range="0 0.03"/>
-        <geom class="cutter_visual" type="box" size="0.005 0.008 0.0175" pos="0.005 0 0.0175"
+        <geom class="cutter_visual" type="box" size="0.005 0.006 0.0175" pos="0.005 0 0.0175"
           rgba="0.1 0.45 0.8 1"/>
-        <geom class="cutter_collision" type="box" size="0.005 0.008 0.0175" pos="0.005 0 0.0175"/>
+        <geom class="cutter_collision" type="box" size="0.005 0.006 0.0175" pos="0.005 0 0.0175"/>
       </body>
-      <body name="claw_b_link" pos="0 -0.02 0.06" gravcomp="1">
+      <body name="claw_b_link" pos="0 -0.004 0.06" gravcomp="1">
         <inertial mass="0.04" pos="-0.01 0 0.03" diaginertia="1e-5 1e-5 1e-5"/>
         <joint name="claw_b" axis="-1 0 0" range="0 0.03"/>
-        <geom class="cutter_visual" type="box" size="0.005 0.008 0.0175" pos="-0.005 0 0.0175"
+        <geom class="cutter_visual" type="box" size="0.005 0.006 0.0175" pos="-0.005 0 0.0175"
           rgba="0.1 0.45 0.8 1"/>
-        <geom class="cutter_collision" type="box" size="0.005 0.008 0.0175" pos="-0.005 0 0.0175"/>
+        <geom class="cutter_collision" type="box" size="0.005 0.006 0.0175" pos="-0.005 0 0.0175"/>
       </body>
       <site name="tcp" pos="0 0.01 0.087" size="0.004" rgba="1 0 0 1" group="4"/>
-      <site name="claw_center" pos="0 -0.02 0.087" size="0.004" rgba="0 0 1 1" group="4"/>
+      <site name="claw_center" pos="0 -0.004 0.087" size="0.004" rgba="0 0 1 1" group="4"/>
     </body>
   </worldbody>
 

@@ -136,10 +136,10 @@
                           <body name="left/cutter" childclass="left/cutter" gravcomp="1">
                             <inertial pos="0 0 0.03" mass="0.5" diaginertia="0.0006 0.0006 0.0004"/>
                             <geom class="left/cutter_visual" size="0.035 0.01" pos="0 0 0.01" type="cylinder"/>
-                            <geom class="left/cutter_visual" size="0.035 0.0255 0.02" pos="0 -0.0095 0.04" type="box"/>
-                            <geom class="left/cutter_collision" size="0.035 0.0255 0.02" pos="0 -0.0095 0.04" type="box"/>
+                            <geom class="left/cutter_visual" size="0.035 0.018 0.02" pos="0 -0.002 0.04" type="box"/>
+                            <geom class="left/cutter_collision" size="0.035 0.018 0.02" pos="0 -0.002 0.04" type="box"/>
                             <site name="left/tcp" size="0.004" pos="0 0.01 0.087" group="4" rgba="1 0 0 1"/>
-                            <site name="left/claw_center" size="0.004" pos="0 -0.02 0.087" group="4" rgba="0 0 1 1"/>
+                            <site name="left/claw_center" size="0.004" pos="0 -0.004 0.087" group="4" rgba="0 0 1 1"/>
                             <body name="left/blade_a_link" pos="0 0.012 0.06" gravcomp="1">
                               <inertial pos="0.02 0 0.03" mass="0.03" diaginertia="1e-05 1e-05 1e-05"/>
                               <joint name="left/blade_a" range="0 0.02" axis="-1 0 0"/>
@@ -150,17 +150,17 @@
                               <joint name="left/blade_b" range="0 0.02" axis="1 0 0"/>
                               <geom class="left/cutter_visual" size="0.018 0.002 0.0175" pos="-0.02 0 0.0175" type="box" rgba="0.85 0.85 0.9 1"/>
                             </body>
-                            <body name="left/claw_a_link" pos="0 -0.02 0.06" gravcomp="1">
+                            <body name="left/claw_a_link" pos="0 -0.004 0.06" gravcomp="1">
                               <inertial pos="0.01 0 0.03" mass="0.04" diaginertia="1e-05 1e-05 1e-05"/>
                               <joint name="left/claw_a" range="0 0.03" axis="1 0 0"/>
-                              <geom class="left/cutter_visual" size="0.005 0.008 0.0175" pos="0.005 0 0.0175" type="box" rgba="0.1 0.45 0.8 1"/>
-                              <geom class="left/cutter_collision" size="0.005 0.008 0.0175" pos="0.005 0 0.0175" type="box"/>
+                              <geom class="left/cutter_visual" size="0.005 0.006 0.0175" pos="0.005 0 0.0175" type="box" rgba="0.1 0.45 0.8 1"/>
+                              <geom class="left/cutter_collision" size="0.005 0.006 0.0175" pos="0.005 0 0.0175" type="box"/>
                             </body>
-                            <body name="left/claw_b_link" pos="0 -0.02 0.06" gravcomp="1">
+                            <body name="left/claw_b_link" pos="0 -0.004 0.06" gravcomp="1">
                               <inertial pos="-0.01 0 0.03" mass="0.04" diaginertia="1e-05 1e-05 1e-05"/>
                               <joint name="left/claw_b" range="0 0.03" axis="-1 0 0"/>
-                              <geom class="left/cutter_visual" size="0.005 0.008 0.0175" pos="-0.005 0 0.0175" type="box" rgba="0.1 0.45 0.8 1"/>
-                              <geom class="left/cutter_collision" size="0.005 0.008 0.0175" pos="-0.005 0 0.0175" type="box"/>
+                              <geom class="left/cutter_visual" size="0.005 0.006 0.0175" pos="-0.005 0 0.0175" type="box" rgba="0.1 0.45 0.8 1"/>
+                              <geom class="left/cutter_collision" size="0.005 0.006 0.0175" pos="-0.005 0 0.0175" type="box"/>
                             </body>
                           </body>
                         </frame>
@@ -276,16 +276,16 @@
 
   <actuator>
     <general name="base/rail" joint="base/rail" ctrlrange="-2 2" forcerange="-600 600" input="pos" biastype="affine" gainprm="6000" biasprm="0 -6000 -1593.22"/>
-    <general name="torso/waist" joint="torso/waist" ctrlrange="-1.57 1.57" forcerange="-300 300" input="pos" biastype="affine" gainprm="2000" biasprm="0 -2000 -160.258"/>
-    <general name="left/shoulder_pan" class="left/arm" joint="left/shoulder_pan" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -371.535"/>
+    <general name="torso/waist" joint="torso/waist" ctrlrange="-1.57 1.57" forcerange="-300 300" input="pos" biastype="affine" gainprm="2000" biasprm="0 -2000 -160.257"/>
+    <general name="left/shoulder_pan" class="left/arm" joint="left/shoulder_pan" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -371.571"/>
     <general name="left/shoulder_lift" class="left/arm" joint="left/shoulder_lift" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -299.258"/>
     <general name="left/elbow" class="left/arm" joint="left/elbow" ctrlrange="-2.8 2.8" biasprm="0 -20000 -134.155"/>
     <general name="left/wrist_1" class="left/wrist" joint="left/wrist_1" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -17.6492"/>
-    <general name="left/wrist_2" class="left/wrist" joint="left/wrist_2" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -15.9459"/>
-    <general name="left/wrist_3" class="left/wrist" joint="left/wrist_3" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -12.8623"/>
+    <general name="left/wrist_2" class="left/wrist" joint="left/wrist_2" ctrlrange="-3.14159 3.14159" biasprm="0 -2000 -15.9385"/>
+    <general name="left/wrist_3" class="left/wrist" joint="left/wrist_3" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -12.8604"/>
     <general name="left/blade" tendon="left/blade_closure" ctrlrange="0 1" forcerange="-1.6 1.6" input="pos" biastype="affine" gainprm="2" biasprm="0 -2 -0.0159999"/>
     <general name="left/claw" tendon="left/claw_width" ctrlrange="0 0.06" forcerange="-15 15" input="pos" biastype="affine" gainprm="300" biasprm="0 -300 -5.47723"/>
-    <general name="right/shoulder_pan" class="right/arm" joint="right/shoulder_pan" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -370.589"/>
+    <general name="right/shoulder_pan" class="right/arm" joint="right/shoulder_pan" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -370.588"/>
     <general name="right/shoulder_lift" class="right/arm" joint="right/shoulder_lift" ctrlrange="-3.14159 3.14159" biasprm="0 -20000 -299.196"/>
     <general name="right/elbow" class="right/arm" joint="right/elbow" ctrlrange="-2.8 2.8" biasprm="0 -20000 -134.102"/>
     <general name="right/wrist_1" class="right/wrist" joint="right/wrist_1" ctrlrange="-6.28319 6.28319" biasprm="0 -2000 -17.2886"/>
