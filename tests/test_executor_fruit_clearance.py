@@ -1,6 +1,8 @@
-"""The IK keeps the hand's arm off the fruit of hanging trusses (a truss welded to its
-stem crushes under a leaning arm): which pairs it watches, that a cut truss's fruit leave
-the list, and that the hand sent into a truss stops at its fruit instead of pressing it.
+"""The IK keeps the arms off the fruit of hanging trusses (a truss welded to its stem
+crushes under a leaning arm): the hand's arm off every truss, the cutter's arm off the
+truss it cuts; which pairs it watches, that a cut truss's fruit leave the list, that the
+hand sent into a truss stops at its fruit instead of pressing it, and a colour episode
+whose cut no longer leans on its truss.
 """
 
 from __future__ import annotations
@@ -11,7 +13,12 @@ import pytest
 from harvest_bt.episode import CRUSH_FORCE_N
 from harvest_bt.scene import generate
 from primitives.executor import Executor
-from primitives.executor.ik import FRUIT_CLEAR_ARMS, FRUIT_CLEARANCE_M, fruit_geoms
+from primitives.executor.ik import (
+    FRUIT_CLEAR_ARMS,
+    FRUIT_CLEARANCE_M,
+    TARGET_FRUIT_ARMS,
+    fruit_geoms,
+)
 
 #: The contact parts: the claws close next to the top fruit and are not watched.
 CONTACT_PARTS = {"claw_a_link", "claw_b_link"}
@@ -77,3 +84,55 @@ def test_the_hand_sent_through_a_truss_stops_at_its_fruit(scene):
     assert result.done and not result.ok, result
     assert result.final_error_mm > 10.0
     assert ex.fruit_press.peak(model.body(truth.id).id) < CRUSH_FORCE_N
+
+
+def _cutter_watched(model, ex) -> set[int]:
+    """Geoms of the cutter's arm watched against fruit (links and housing, no claws)."""
+    return {int(g) for g in ex.ik.arms["left"].geoms if _part(model, g) not in CONTACT_PARTS}
+
+
+def test_the_cutter_arm_is_watched_against_its_target_truss_only():
+    """From a cut on, the cutter's arm keeps off the fruit of the truss it cuts (not its
+    neighbours'): the pairs come with watch_cut_target and go at home or the cut."""
+    from harvest_bt.scene import default_scene
+
+    scene = default_scene(0)
+    model = scene.model
+    ex = Executor(model, scene.make_data())
+    assert TARGET_FRUIT_ARMS == ("left",)
+    assert ex.ik.pair_groups["arm_target_fruit"] == []
+    fruit = set(fruit_geoms(model))
+    target, other = (model.body(t.id).id for t in scene.manifest.trusses[:2])
+    own = {int(g) for g in np.flatnonzero(model.geom_bodyid == target)} & fruit
+    ex.watch_cut_target(target)
+    pairs = set(ex.ik.pair_groups["arm_target_fruit"])
+    expected = {(min(g, f), max(g, f)) for g in _cutter_watched(model, ex) for f in own}
+    assert pairs == expected and len(pairs) >= 4 * 4
+    assert pairs <= {(a, b) for a, b, _ in ex.ik.pairs}
+    assert all(p in {tuple(q) for q in ex.ik.collision_limit._pairs.tolist()} for p in pairs)
+    assert {p[:2] for p in ex.arm_pairs["left"]} >= pairs
+    neighbour = {int(g) for g in np.flatnonzero(model.geom_bodyid == other)}
+    assert not [p for p in pairs if neighbour & set(p)]
+    # Home again (or another target): the pairs go.
+    ex.watch_cut_target(None)
+    assert ex.ik.pair_groups["arm_target_fruit"] == []
+    assert not [p for p in ex.ik.pairs if own & {p[0], p[1]} and set(p) & _cutter_watched(model, ex)]
+    # The truss cut: its fruit are no candidates any more.
+    ex.watch_cut_target(target)
+    ex.detach_truss(target)
+    assert ex.ik.pair_groups["arm_target_fruit"] == []
+    ex.watch_cut_target(target)
+    assert ex.ik.pair_groups["arm_target_fruit"] == []
+
+
+def test_a_colour_episode_harvests_without_leaning_on_the_truss():
+    """Easy seed 6 with the colour perceiver: the cutter's arm kept off the truss it
+    cuts, the truss is harvested with its fruit under the crush force (369 N with the
+    cutter's arm unwatched, from its wrist and housing on the cut's approach)."""
+    from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode
+
+    world = MujocoWorld(6, "easy")
+    res = run_episode(world, EpisodeConfig(seed=6, difficulty="easy", max_sim_time_s=40.0))
+    (row,) = res.report.to_json()["trusses"]
+    assert row["outcome"] == "harvested", row
+    assert 0.0 <= row["fruit_force_n"] < CRUSH_FORCE_N and not row["fruit_crushed"], row

@@ -49,17 +49,19 @@ def test_a_held_truss_pushed_by_the_other_hand_does_not_snap_the_held_arm():
 
 
 def test_whole_episode_with_truss_contacts_keeps_the_joint_speed_bound():
-    """Moderate seed 1, every joint, every period, an arm pushing a truss.
+    """Moderate seed 9, every joint, every period, an arm pushing a truss.
 
     A hand's finger on a truss used to leave a wrist joint 0.2 rad behind its command,
     then snap back at 3.4x its speed limit when it slid off (moderate seed 0, before
     the hand went home while the cutter carried the truss to the bin: that seed has no
     push now); the servo window (``primitives.executor.compliance``) keeps the servo
     target near the measured joint, so the freed joint catches up at its limit.
-    Oracle moderate seeds 0-9 at 70d92fb: pushes in 8, this one harvested with 4
-    push periods, worst 0.89x.
+    Oracle moderate seeds 0-9 at 70d92fb: pushes in 8. Since the cutter's arm is kept
+    off the truss it cuts and the fingers off every truss (2026-12-24), seeds 0-10
+    push in 5 (seed 1, this test's until then, in none); this one is harvested with 4
+    push periods (cutter housing, wrist, fingers), worst 0.88x.
     """
-    watch, result = measure(1, "moderate", "oracle", max_sim_time_s=90.0)
+    watch, result = measure(9, "moderate", "oracle", max_sim_time_s=90.0)
     assert [t["outcome"] for t in result.report.to_json()["trusses"]] == ["harvested"]
     # Pushes: an arm part other than the claws that hold it touching a truss.
     pushes = [c for c in watch.contact_periods if "truss" in c and "claw" not in c]

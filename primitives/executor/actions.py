@@ -25,6 +25,7 @@ from primitives.executor.arm import (
 )
 from primitives.executor.geometry import point_body_distance, point_geom_distance
 from primitives.executor.planner import tool_path_steps
+from primitives.executor.ik import TARGET_FRUIT_ARMS
 from primitives.executor.result import Reason
 from primitives.executor.trajectory import MIN_JERK_PEAK, CartesianPlan, make_segment, min_jerk
 
@@ -237,6 +238,8 @@ def run_home(ctx: ArmContext, p: Any) -> Action:
                 < 0.01
             ),
         )
+    if ctx.arm in TARGET_FRUIT_ARMS:
+        ctx.ex.watch_cut_target(None)
     return Reason.OK, ""
 
 
@@ -458,6 +461,11 @@ def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
     ctx.set_tool(GRIP_ACTUATOR["left"], ex.tool_range(GRIP_ACTUATOR["left"])[1])
     quat, approach = _target_quat(ctx, p)
     target = ctx.world_point(p.target, p.frame)
+    # The arm keeps off the fruit of the truss it cuts (not its neighbours'), until
+    # the truss is cut or the arm is home.
+    cuts = ex.cut_points()
+    if cuts:
+        ex.watch_cut_target(min(cuts, key=lambda t: float(np.linalg.norm(cuts[t] - target))))
     status = yield from ctx.reach_to(target, quat, p.speed, approach)
     failed = _reach_failed(status, CUT_TOLERANCE_M)
     if failed:

@@ -650,6 +650,18 @@ class Executor:
         for ctx in self.ctx.values():
             ctx.forget_tool_pairs()
 
+    def watch_cut_target(self, truss: int | None) -> None:
+        """Keep the cutter's arm off this truss's fruit (None: off no truss's).
+
+        See :data:`~primitives.executor.ik.TARGET_FRUIT_ARMS`: from a cut until the
+        truss is cut (:meth:`detach_truss` drops its pairs) or the arm is home.
+        """
+        geoms = [] if truss is None else np.flatnonzero(self.model.geom_bodyid == truss).tolist()
+        if self.ik.watch_target_fruit(geoms):
+            self._index_arm_pairs()
+            for ctx in self.ctx.values():
+                ctx.forget_tool_pairs()
+
     def _index_arm_pairs(self) -> None:
         """Per arm, the IK's watched pairs it takes part in (again after unwatching)."""
         for a in ARMS:

@@ -257,6 +257,11 @@ FRUIT_CLEARANCE_M: float = 0.002
 #: neighbour's fruit to reach a cut, and the default scene's cuts stop short
 #: (integration notes 20).
 FRUIT_CLEAR_ARMS: tuple[str, ...] = ("right",)
+#: The arms kept off the fruit of the truss they work on only (``arm_target_fruit``
+#: pairs, see :meth:`DualArmIK.watch_target_fruit`): the cutter's, from a cut until that
+#: truss is cut or the arm is home again. Its links and housing then stay off that
+#: truss, not off its neighbours, which a cut's forearm may brush.
+TARGET_FRUIT_ARMS: tuple[str, ...] = ("left",)
 #: Tool bodies (without arm prefix) that may touch fruit (not in ``arm_fruit`` pairs).
 _FRUIT_CONTACT_BODIES: tuple[str, ...] = (
     "claw_a_link",
@@ -267,6 +272,7 @@ _FRUIT_CONTACT_BODIES: tuple[str, ...] = (
 #: plant/greenhouse parts; between a tool (which must work close to the stem) and them.
 PAIR_MIN_DISTANCES: dict[str, float] = {
     "arm_fruit": FRUIT_CLEARANCE_M,
+    "arm_target_fruit": FRUIT_CLEARANCE_M,
     "arm_arm": MIN_DISTANCE_M,
     "arm_body": 0.005,
     "arm_rigid": MIN_DISTANCE_M,
@@ -372,6 +378,9 @@ def collision_pairs(
         for a in ARMS
     }
     groups = {
+        "arm_target_fruit": itertools.chain(
+            *(itertools.product(fruit_side[a], fruit) for a in TARGET_FRUIT_ARMS)
+        ),
         "arm_fruit": itertools.chain(
             *(itertools.product(fruit_side[a], fruit) for a in FRUIT_CLEAR_ARMS)
         ),
@@ -869,6 +878,10 @@ class DualArmIK:
         self.posture_task = mink.PostureTask(model, cost=POSTURE_COST)
         self.posture_task.set_target(model.qpos0 if posture is None else posture)
         self.pair_groups = collision_pairs(model, self.arms)
+        #: Candidate ``arm_target_fruit`` pairs (watched only while their fruit's truss
+        #: is an arm's target: :meth:`watch_target_fruit`).
+        self.target_fruit_pairs: list[tuple[int, int]] = self.pair_groups.pop("arm_target_fruit", [])
+        self.pair_groups["arm_target_fruit"] = []
         self.min_distances = dict(PAIR_MIN_DISTANCES)
         self.min_distances["arm_arm"] = self.min_distances["arm_rigid"] = float(min_distance)
         self.pairs = [
@@ -966,6 +979,30 @@ class DualArmIK:
             watch_measured=[(a, b) in arm_arm for a, b, _ in self.pairs],
         )
 
+    def watch_target_fruit(self, geoms: Sequence[int]) -> bool:
+        """Watch the :data:`TARGET_FRUIT_ARMS` against these fruit geoms only.
+
+        ``geoms`` are the fruit of the truss the cutter works on (empty: none). The
+        collision limit is rebuilt when the set changes (a few ms: once per cut).
+        Returns whether it changed (the executor then re-indexes its pairs).
+        """
+        want = {int(g) for g in geoms}
+        pairs = [p for p in self.target_fruit_pairs if p[0] in want or p[1] in want]
+        if pairs == self.pair_groups["arm_target_fruit"]:
+            return False
+        dmin = self.min_distances["arm_target_fruit"]
+        old = set(self.pair_groups["arm_target_fruit"])
+        self.pairs = [(a, b, d) for a, b, d in self.pairs if (a, b) not in old]
+        self.pairs += [(a, b, dmin) for a, b in pairs]
+        self.pair_groups["arm_target_fruit"] = pairs
+        # (the QP buffers are sized by the pair count)
+        self._driven.clear()
+        self._driven_keys.clear()
+        prev = self.collision_limit
+        self._build_collision_limit()
+        self.limits = [self.collision_limit if lim is prev else lim for lim in self.limits]
+        return True
+
     def unwatch_geoms(self, geoms: Sequence[int]) -> None:
         """Stop watching every pair with one of ``geoms`` (a cut truss's fruit).
 
@@ -973,6 +1010,9 @@ class DualArmIK:
         obstacle the IK can keep clear of (the claws carry them along).
         """
         drop = {int(g) for g in geoms}
+        self.target_fruit_pairs = [
+            (a, b) for a, b in self.target_fruit_pairs if a not in drop and b not in drop
+        ]
         kept = [(a, b, d) for a, b, d in self.pairs if a not in drop and b not in drop]
         if len(kept) == len(self.pairs):
             return
