@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from executor_scenes import plant_scene, robot_only, truss
 
+from harvest_bt.episode import CRUSH_FORCE_N
 from primitives.exceptions import InvalidPrimitiveError
 from primitives.executor import ArmBusyError, Executor, Reason, Status
 from primitives.executor.actions import GRASP_TOLERANCE_M, GRIP_WIDTH_TOLERANCE_M, _fingers_touch
@@ -489,24 +490,13 @@ def test_cut_with_a_leaf_between_the_blades_is_blocked():
     assert data.eq_active[model.equality("plant0/truss0/peduncle_weld").id]
 
 
-@pytest.mark.parametrize("how", ["claws_too_wide", "claws_past_the_peduncle"])
-def test_truss_cut_without_the_claws_around_it_drops(how):
+def test_truss_cut_without_the_claws_around_it_drops():
     """The blades cut, but the claws do not close on the peduncle: the truss falls."""
     scene, ex = _default_scene_executor()
     steps = _example()
     assert _run(ex, ex.submit(steps["to_plant2"])).ok
     cut = dict(steps["cut_truss"])
-    if how == "claws_too_wide":
-        cut["grip_width"] = 0.03  # they stop 30 mm apart, the peduncle is 8 mm thick
-    else:
-        # The cut 27 mm further along the peduncle, towards the truss: the blades are
-        # still within tolerance of its cuttable span, the claws (on the truss side of
-        # the blades, their pads 8-20 mm behind them) are past its end. 26 and 28 mm
-        # drop; 24 mm cuts and holds, 30 mm is outside the blades' tolerance. (Tilting the blades' axis instead, as this
-        # test did before the 2026-12-24 scenes, now has the claws push the peduncle
-        # out of the blades' span first: cut_blocked.)
-        axis = np.asarray(cut["cut_axis"], float)
-        cut["target"] = (np.asarray(cut["target"]) + 0.027 * axis).tolist()
+    cut["grip_width"] = 0.03  # they stop 30 mm apart, the peduncle is 8 mm thick
     body = ex.model.body("plant2/truss1").id
     z0 = float(ex.data.xipos[body][2])
     r = _run(ex, ex.submit(cut))
@@ -516,6 +506,25 @@ def test_truss_cut_without_the_claws_around_it_drops(how):
     for _ in range(100):
         ex.step()
     assert float(ex.data.xipos[body][2]) < z0 - 0.1  # it fell
+
+
+def test_cut_aimed_past_the_peduncle_stops_at_the_top_fruit():
+    """A cut 27 mm further along the peduncle, towards the truss (blades still within
+    tolerance of its cuttable span, the claws past its end): the claws, kept off the
+    fruit of the truss they cut, stop at its top fruit short of the target; nothing is
+    cut and the fruit stays under the crush force. (Before the claws were watched this
+    cut dropped the truss with its top fruit pressed.)"""
+    scene, ex = _default_scene_executor()
+    steps = _example()
+    assert _run(ex, ex.submit(steps["to_plant2"])).ok
+    cut = dict(steps["cut_truss"])
+    axis = np.asarray(cut["cut_axis"], float)
+    cut["target"] = (np.asarray(cut["target"]) + 0.027 * axis).tolist()
+    r = _run(ex, ex.submit(cut))
+    assert r.reason is Reason.COLLISION and r.final_error_mm > 5.0, r
+    body = ex.model.body("plant2/truss1").id
+    assert ex.data.eq_active[ex.model.equality("plant2/truss1/peduncle_weld").id]
+    assert ex.fruit_press.peak(body) < CRUSH_FORCE_N
 
 
 def test_move_base_slides_the_base_and_the_arms_hold():

@@ -20,9 +20,6 @@ from primitives.executor.ik import (
     fruit_geoms,
 )
 
-#: The contact parts: the claws close next to the top fruit and are not watched.
-CONTACT_PARTS = {"claw_a_link", "claw_b_link"}
-
 
 @pytest.fixture(scope="module")
 def scene():
@@ -43,7 +40,7 @@ def test_the_hand_arm_is_watched_against_every_fruit(scene):
     pairs = set(ex.ik.pair_groups["arm_fruit"])
     for arm in ("left", "right"):
         for g in ex.ik.arms[arm].geoms:
-            watched = arm in FRUIT_CLEAR_ARMS and _part(model, g) not in CONTACT_PARTS
+            watched = arm in FRUIT_CLEAR_ARMS
             for f in fruit:
                 assert ((min(g, f), max(g, f)) in pairs) == watched, (arm, _part(model, g))
     assert ex.ik.min_distances["arm_fruit"] == FRUIT_CLEARANCE_M > 0
@@ -87,8 +84,8 @@ def test_the_hand_sent_through_a_truss_stops_at_its_fruit(scene):
 
 
 def _cutter_watched(model, ex) -> set[int]:
-    """Geoms of the cutter's arm watched against fruit (links and housing, no claws)."""
-    return {int(g) for g in ex.ik.arms["left"].geoms if _part(model, g) not in CONTACT_PARTS}
+    """Geoms of the cutter's arm watched against its target's fruit (all of them)."""
+    return {int(g) for g in ex.ik.arms["left"].geoms}
 
 
 def test_the_cutter_arm_is_watched_against_its_target_truss_only():
@@ -116,7 +113,8 @@ def test_the_cutter_arm_is_watched_against_its_target_truss_only():
     # Home again (or another target): the pairs go.
     ex.watch_cut_target(None)
     assert ex.ik.pair_groups["arm_target_fruit"] == []
-    assert not [p for p in ex.ik.pairs if own & {p[0], p[1]} and set(p) & _cutter_watched(model, ex)]
+    cutter = _cutter_watched(model, ex)
+    assert not [p for p in ex.ik.pairs if own & {p[0], p[1]} and set(p) & cutter]
     # The truss cut: its fruit are no candidates any more.
     ex.watch_cut_target(target)
     ex.detach_truss(target)

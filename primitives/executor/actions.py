@@ -24,8 +24,8 @@ from primitives.executor.arm import (
     quat_from_matrix,
 )
 from primitives.executor.geometry import point_body_distance, point_geom_distance
-from primitives.executor.planner import tool_path_steps
 from primitives.executor.ik import TARGET_FRUIT_ARMS
+from primitives.executor.planner import tool_path_steps
 from primitives.executor.result import Reason
 from primitives.executor.trajectory import MIN_JERK_PEAK, CartesianPlan, make_segment, min_jerk
 

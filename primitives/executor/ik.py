@@ -245,10 +245,11 @@ CUTTER_SELF_DISTANCE_M: float = 0.002
 #: Minimum distance of an arm's links and tool bodies from the fruit of a hanging truss
 #: [m] (the IK adds :data:`TRACKING_MARGIN_M`): a truss hangs welded to its stem, so an
 #: arm that leans on its fruit crushes them (hundreds of newtons measured, integration
-#: notes 18). The cutter's claws are not watched: they close on the peduncle, next to
-#: the top fruit. The hand's fingers are (their leaf grasps and their way home pressed
-#: fruit at 60-150 N: colour copick seeds 0-49, uncrushed harvests moderate 16 -> 22 of
-#: 50, hard 21 -> 25, the same harvests; integration notes 20).
+#: notes 18). Every geom of the watched arms counts, the hand's fingers (their leaf
+#: grasps and their way home pressed fruit at 60-150 N: colour copick seeds 0-49,
+#: uncrushed harvests moderate 16 -> 22 of 50, hard 21 -> 25, the same harvests) and the
+#: cutter's claws (on the top fruit as the cut's approach ended, 50-110 N: 45/33/34 ->
+#: 49/36/37, the same harvests; integration notes 20) too.
 FRUIT_CLEARANCE_M: float = 0.002
 #: The arms kept off the fruit: the hand, whose work is the leaves (its leaf grasps
 #: ploughed through trusses to the leaf behind them: 100-660 N). Not yet the cutter's
@@ -259,14 +260,9 @@ FRUIT_CLEARANCE_M: float = 0.002
 FRUIT_CLEAR_ARMS: tuple[str, ...] = ("right",)
 #: The arms kept off the fruit of the truss they work on only (``arm_target_fruit``
 #: pairs, see :meth:`DualArmIK.watch_target_fruit`): the cutter's, from a cut until that
-#: truss is cut or the arm is home again. Its links and housing then stay off that
-#: truss, not off its neighbours, which a cut's forearm may brush.
+#: truss is cut or the arm is home again. Its links, housing and claws then stay off
+#: that truss, not off its neighbours, which a cut's forearm may brush.
 TARGET_FRUIT_ARMS: tuple[str, ...] = ("left",)
-#: Tool bodies (without arm prefix) that may touch fruit (not in ``arm_fruit`` pairs).
-_FRUIT_CONTACT_BODIES: tuple[str, ...] = (
-    "claw_a_link",
-    "claw_b_link",
-)
 #: Minimum distances per kind of watched pair [m]: between the arms; between an arm
 #: and the robot's own base, torso and head; between an arm's links and the rigid
 #: plant/greenhouse parts; between a tool (which must work close to the stem) and them.
@@ -368,21 +364,12 @@ def collision_pairs(
         for a in ARMS
     }
     fruit = fruit_geoms(model)
-    fruit_side = {
-        a: tuple(
-            g
-            for g in arms[a].geoms
-            if _name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g]))
-            not in {f"{a}/{n}" for n in _FRUIT_CONTACT_BODIES}
-        )
-        for a in ARMS
-    }
     groups = {
         "arm_target_fruit": itertools.chain(
-            *(itertools.product(fruit_side[a], fruit) for a in TARGET_FRUIT_ARMS)
+            *(itertools.product(arms[a].geoms, fruit) for a in TARGET_FRUIT_ARMS)
         ),
         "arm_fruit": itertools.chain(
-            *(itertools.product(fruit_side[a], fruit) for a in FRUIT_CLEAR_ARMS)
+            *(itertools.product(arms[a].geoms, fruit) for a in FRUIT_CLEAR_ARMS)
         ),
         "arm_arm": itertools.product(arms["left"].geoms, arms["right"].geoms),
         "arm_body": itertools.chain(*(itertools.product(watched_body[a], body) for a in ARMS)),
@@ -880,7 +867,9 @@ class DualArmIK:
         self.pair_groups = collision_pairs(model, self.arms)
         #: Candidate ``arm_target_fruit`` pairs (watched only while their fruit's truss
         #: is an arm's target: :meth:`watch_target_fruit`).
-        self.target_fruit_pairs: list[tuple[int, int]] = self.pair_groups.pop("arm_target_fruit", [])
+        self.target_fruit_pairs: list[tuple[int, int]] = self.pair_groups.pop(
+            "arm_target_fruit", []
+        )
         self.pair_groups["arm_target_fruit"] = []
         self.min_distances = dict(PAIR_MIN_DISTANCES)
         self.min_distances["arm_arm"] = self.min_distances["arm_rigid"] = float(min_distance)
