@@ -646,9 +646,7 @@ class Executor:
         for e in self.world.truss_welds.get(truss, []):
             self.data.eq_active[e] = 0
         self.ik.unwatch_geoms(np.flatnonzero(self.model.geom_bodyid == truss))
-        self._index_arm_pairs()
-        for ctx in self.ctx.values():
-            ctx.forget_tool_pairs()
+        self._pairs_changed()
 
     def watch_cut_target(self, truss: int | None) -> None:
         """Keep the cutter's arm off this truss's fruit (None: off no truss's).
@@ -658,9 +656,13 @@ class Executor:
         """
         geoms = [] if truss is None else np.flatnonzero(self.model.geom_bodyid == truss).tolist()
         if self.ik.watch_target_fruit(geoms):
-            self._index_arm_pairs()
-            for ctx in self.ctx.values():
-                ctx.forget_tool_pairs()
+            self._pairs_changed()
+
+    def _pairs_changed(self) -> None:
+        """The IK's pair list changed: re-index the arms' pairs, drop cached tool pairs."""
+        self._index_arm_pairs()
+        for ctx in self.ctx.values():
+            ctx.forget_tool_pairs()
 
     def _index_arm_pairs(self) -> None:
         """Per arm, the IK's watched pairs it takes part in (again after unwatching)."""

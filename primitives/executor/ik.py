@@ -252,11 +252,10 @@ CUTTER_SELF_DISTANCE_M: float = 0.002
 #: 49/36/37, the same harvests; integration notes 20) too.
 FRUIT_CLEARANCE_M: float = 0.002
 #: The arms kept off the fruit: the hand, whose work is the leaves (its leaf grasps
-#: ploughed through trusses to the leaf behind them: 100-660 N). Not yet the cutter's
-#: arm: on one-truss plants it helps (uncrushed harvests 22/25 -> 33/34 of 50 on
-#: moderate/hard), but where a plant carries two trusses its forearm must pass the
-#: neighbour's fruit to reach a cut, and the default scene's cuts stop short
-#: (integration notes 20).
+#: ploughed through trusses to the leaf behind them: 100-660 N). The cutter's arm only
+#: off the truss it cuts (:data:`TARGET_FRUIT_ARMS`): kept off every truss, its forearm
+#: must pass a sibling's fruit on a two-truss plant and the default scene's cuts stop
+#: short (integration notes 20).
 FRUIT_CLEAR_ARMS: tuple[str, ...] = ("right",)
 #: The arms kept off the fruit of the truss they work on only (``arm_target_fruit``
 #: pairs, see :meth:`DualArmIK.watch_target_fruit`): the cutter's, from a cut until that
@@ -987,10 +986,14 @@ class DualArmIK:
         # (the QP buffers are sized by the pair count)
         self._driven.clear()
         self._driven_keys.clear()
+        self._rebuild_collision_limit()
+        return True
+
+    def _rebuild_collision_limit(self) -> None:
+        """A new collision limit over :attr:`pairs`, in :attr:`limits` too."""
         prev = self.collision_limit
         self._build_collision_limit()
         self.limits = [self.collision_limit if lim is prev else lim for lim in self.limits]
-        return True
 
     def unwatch_geoms(self, geoms: Sequence[int]) -> None:
         """Stop watching every pair with one of ``geoms`` (a cut truss's fruit).
@@ -1010,9 +1013,7 @@ class DualArmIK:
             k: [(a, b) for a, b in ps if a not in drop and b not in drop]
             for k, ps in self.pair_groups.items()
         }
-        old = self.collision_limit
-        self._build_collision_limit()
-        self.limits = [self.collision_limit if lim is old else lim for lim in self.limits]
+        self._rebuild_collision_limit()
 
     def _freezer(self, active: frozenset[str]) -> mink.DofFreezingTask:
         task = self._freeze.get(active)
