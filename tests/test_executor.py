@@ -947,12 +947,13 @@ def test_transit_planner_runs_a_repeated_start_once():
         return solve(q, *args, **kwargs)
 
     ex.ik.driven_velocity = recording
-    # (A leaf pre-grasp pose of that episode moved 3 cm aside and down: the pose itself
-    # has no plan from any start since the hand's arm keeps off the truss's fruit.)
+    # (A leaf pre-grasp pose of that episode moved 3 cm aside and 6 cm down: the pose
+    # itself has no plan from any start since the hand's arm keeps off the truss's
+    # fruit, and 3 cm down none since it keeps off its rachis too.)
     pose = (
-        np.array([0.2741, -0.1201, 1.1919]),
+        np.array([0.2741, -0.1201, 1.1619]),
         np.array([0.7285, -0.2703, 0.5699, 0.2673]),
-        np.array([0.3702, -0.0224, 1.2205]),
+        np.array([0.3702, -0.0224, 1.1905]),
     )
     plan = plan_transit(ex, "right", *pose)
     ex.ik.driven_velocity = solve

@@ -35,7 +35,9 @@ def test_the_hand_arm_is_watched_against_every_fruit(scene):
     ex = Executor(model, scene.make_data())
     fruit = fruit_geoms(model)
     assert len(fruit) >= 4  # 4-8 fruit per truss
-    assert all("fruit" in model.geom(g).name for g in fruit)
+    names = [model.geom(g).name for g in fruit]
+    assert all(n.split("/")[-1].startswith("fruit") or n.endswith("/rachis") for n in names)
+    assert any(n.endswith("/rachis") for n in names)
     assert FRUIT_CLEAR_ARMS == ("right",)
     pairs = set(ex.ik.pair_groups["arm_fruit"])
     for arm in ("left", "right"):

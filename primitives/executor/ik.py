@@ -296,9 +296,21 @@ def _is_under(model: mujoco.MjModel, body: int, names: tuple[str, ...], arm: str
 
 
 def fruit_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
-    """Collision geoms of fruit (``.../fruit{k}``)."""
+    """Collision geoms the arms keep off: each truss's fruit and its rachis.
+
+    The fruit (``.../fruit{k}``), and the rachis (``.../rachis``) too: an arm pushing
+    it turned the welded truss into the arm's other parts (a finger on the rachis at
+    10-40 N, then on a fruit at 86 N, moderate 4; colour copick seeds 0-49: no fruit
+    crushed 49/36/37 -> 49/40/40, harvested 49/43/41 -> 49/44/42; integration notes
+    20). The peduncle stays free: the blades and claws work there.
+    """
     cats = classify_geoms(model)
-    return tuple(g for g in range(model.ngeom) if cats[g] == FRUIT and _is_collision_geom(model, g))
+    return tuple(
+        g
+        for g in range(model.ngeom)
+        if _is_collision_geom(model, g)
+        and (cats[g] == FRUIT or _name(model, mujoco.mjtObj.mjOBJ_GEOM, g).endswith("/rachis"))
+    )
 
 
 def robot_body_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
