@@ -136,3 +136,124 @@ def test_a_colour_episode_harvests_without_leaning_on_the_truss():
     (row,) = res.report.to_json()["trusses"]
     assert row["outcome"] == "harvested", row
     assert 0.0 <= row["fruit_force_n"] < CRUSH_FORCE_N and not row["fruit_crushed"], row
+
+
+def test_a_carried_truss_stays_watched_against_the_hand_and_its_own_arm():
+    """Cut with the cutter as its carrier, the truss's fruit leave the cutter's target
+    pairs but stay watched against the hand; held, they are kept off the cutter's own
+    upper arm and forearm and off the fruit still hanging, their rows moving with the
+    cutter's body; let go, every pair of theirs goes."""
+    from harvest_bt.scene import default_scene
+    from primitives.executor.ik import HELD_CLEAR_LINKS
+
+    scene = default_scene(0)
+    model = scene.model
+    ex = Executor(model, scene.make_data())
+    fruit = set(fruit_geoms(model))
+    target, other = (model.body(t.id).id for t in scene.manifest.trusses[:2])
+    own = {int(g) for g in np.flatnonzero(model.geom_bodyid == target)} & fruit
+    neighbour = {int(g) for g in np.flatnonzero(model.geom_bodyid == other)} & fruit
+    left = set(ex.ik.arms["left"].geoms)
+    right = set(ex.ik.arms["right"].geoms)
+    hand_pairs = {p for p in ex.ik.pair_groups["arm_fruit"] if own & set(p)}
+    assert hand_pairs and all(set(p) & right for p in hand_pairs)
+    ex.watch_cut_target(target)
+    ex.detach_truss(target, carrier="left")
+    kept = {(a, b) for a, b, _ in ex.ik.pairs}
+    assert hand_pairs <= kept
+    assert not [p for p in kept if own & set(p) and left & set(p)]
+    ex.holds.attach("left", target)
+    ex.watch_held("left", target)
+    links = {
+        g
+        for g in left
+        if model.body(model.geom_bodyid[g]).name in {f"left/{n}" for n in HELD_CLEAR_LINKS}
+    }
+    assert links
+    held_self = set(ex.ik.pair_groups["held_self"])
+    assert held_self == {(min(f, g), max(f, g)) for f in own for g in links}
+    held_fruit = set(ex.ik.pair_groups["held_fruit"])
+    assert neighbour and {(min(f, g), max(f, g)) for f in own for g in neighbour} <= held_fruit
+    assert not [p for p in held_fruit if set(p) <= own]
+    limit = ex.ik.collision_limit
+    assert {tuple(p) for p in limit._pairs.tolist()} >= held_self | held_fruit | hand_pairs
+    cutter = ex.holds.tool_bodies["left"]
+    assert all(limit._bodies[g] == cutter for g in own)
+    # The carried pairs count as the cutter's (its reach's diagnosis sees them).
+    assert {p[:2] for p in ex.arm_pairs["left"]} >= held_fruit
+    # Let go (placed): no pair of the truss is left, its rows its own body's again.
+    ex.holds.detach("left")
+    ex.unwatch_body(target)
+    assert not [p for p in ex.ik.pairs if own & {p[0], p[1]}]
+    assert ex.ik.pair_groups["held_self"] == ex.ik.pair_groups["held_fruit"] == []
+    assert all(ex.ik.collision_limit._bodies[g] == target for g in own)
+
+
+def test_the_carried_truss_s_rows_move_with_the_cutter():
+    """A carried fruit's collision row moves with the cutter's joints (the claws carry
+    it; its own body's joints are frozen in the IK): its distance to the hand, changed
+    by a small turn of each cutter joint with the truss carried along, is what the row
+    predicts (finite difference, to 2 %)."""
+    import mujoco
+
+    scene = generate(0, "easy")
+    model, data = scene.model, scene.make_data()
+    ex = Executor(model, data)
+    truss = model.body(scene.manifest.trusses[0].id).id
+    ex.detach_truss(truss, carrier="left")
+    ex.holds.attach("left", truss)
+    ex.watch_held("left", truss)
+    limit = ex.ik.collision_limit
+    cutter = ex.holds.tool_bodies["left"]
+    right = set(ex.ik.arms["right"].geoms)
+    own = set(np.flatnonzero(model.geom_bodyid == truss).tolist())
+    f, finger = next(
+        (a, b) if a in own else (b, a)
+        for a, b in limit._pairs.tolist()
+        if {a, b} & own and {a, b} & right
+    )
+    (jnt,) = [j for j in range(model.njnt) if model.jnt_bodyid[j] == truss]
+    adr = model.jnt_qposadr[jnt]
+    mujoco.mj_kinematics(model, data)
+    # The truss's pose in the cutter's frame (what the hold weld keeps).
+    rel_pos = data.xmat[cutter].reshape(3, 3).T @ (data.xpos[truss] - data.xpos[cutter])
+    rel_mat = data.xmat[cutter].reshape(3, 3).T @ data.xmat[truss].reshape(3, 3)
+    fromto = np.empty(6)
+    d0 = mujoco.mj_geomDistance(model, data, f, finger, 5.0, fromto)
+    p_fruit, p_finger = fromto[:3].copy(), fromto[3:].copy()
+    n = (p_finger - p_fruit) / np.linalg.norm(p_finger - p_fruit)
+    jac = np.empty((3, model.nv))
+    mujoco.mj_jac(model, data, jac, None, p_fruit, limit._bodies[f])
+    assert limit._bodies[f] == cutter
+    q0 = data.qpos.copy()
+    eps = 1e-5
+    for k, dof in enumerate(ex.ik.arms["left"].dofadr):
+        predicted = -float(n @ jac[:, dof]) * eps
+        data.qpos[:] = q0
+        data.qpos[ex.ik.arms["left"].qadr[k]] += eps
+        mujoco.mj_kinematics(model, data)
+        rot = data.xmat[cutter].reshape(3, 3)
+        data.qpos[adr : adr + 3] = data.xpos[cutter] + rot @ rel_pos
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, (rot @ rel_mat).ravel())
+        data.qpos[adr + 3 : adr + 7] = quat
+        mujoco.mj_kinematics(model, data)
+        moved = mujoco.mj_geomDistance(model, data, f, finger, 5.0, fromto) - d0
+        assert moved == pytest.approx(predicted, rel=0.02, abs=1e-9), (k, moved, predicted)
+    data.qpos[:] = q0
+
+
+@pytest.mark.parametrize(
+    ("seed", "before"),
+    [(24, "64 N, its fruit on the cutter's upper arm"), (18, "89 N, its fruit on the hand")],
+)
+def test_a_carried_truss_reaches_the_bin_unpressed(seed, before):
+    """Colour moderate episodes whose carried truss pressed into an arm on its way to
+    the bin (``before``: with the carried fruit unwatched) now harvest it uncrushed."""
+    from harvest_bt.episode import EpisodeConfig, MujocoWorld, run_episode
+
+    world = MujocoWorld(seed, "moderate")
+    res = run_episode(world, EpisodeConfig(seed=seed, difficulty="moderate", max_sim_time_s=60.0))
+    (row,) = res.report.to_json()["trusses"]
+    assert row["outcome"] == "harvested", row
+    assert 0.0 <= row["fruit_force_n"] < CRUSH_FORCE_N and not row["fruit_crushed"], (before, row)

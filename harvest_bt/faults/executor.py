@@ -185,6 +185,8 @@ class FaultyExecutor:
             name = self.inner.holds.held_name(live.arm)
             body = self.inner.holds.detach(live.arm)
             self.inner.contacts.set_ignored(live.arm, [])
+            if body is not None:
+                self.inner.unwatch_body(int(body))
             if kind == "leaf_slip":
                 grip = _GRIP[live.arm]
                 adr = self.inner.actuator_id(grip)

@@ -431,8 +431,10 @@ def run_release(ctx: ArmContext, p: Any) -> Action:
     ex = ctx.ex
     actuator = GRIP_ACTUATOR[ctx.arm]
     width = p.grip_width if p.grip_width is not None else ex.tool_range(actuator)[1]
-    ex.holds.detach(ctx.arm)
+    body = ex.holds.detach(ctx.arm)
     ex.contacts.set_ignored(ctx.arm, [])
+    if body is not None:
+        ex.unwatch_body(body)
     if ctx.arm == "left":
         ctx.set_tool(BLADE_ACTUATOR, 0.0)
     return (yield from ctx.open_tool(actuator, width, TOOL_TIMEOUT_S))
@@ -482,13 +484,15 @@ def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
     caught = _claws_around(ctx, truss, tcp_at_cut=tcp, axes=axes)
     opening = ctx.tool_width(GRIP_ACTUATOR["left"])
     thickness = 2.0 * float(ex.model.geom_size[ex.peduncle_geoms(truss)[0], 0])
-    ex.detach_truss(truss)
+    ex.detach_truss(truss, carrier=ctx.arm)
     if not caught:
+        ex.unwatch_body(truss)
         yield from ctx.wait(0.3)
         return Reason.DROPPED, "the truss's peduncle was not between the claws: the truss fell"
     # Clamped: closed down to the peduncle, or stopped early by the truss between them.
     clamped = opening <= thickness + CLAW_HOLD_SLACK_M or opening > width + CLAW_HOLD_SLACK_M
     if not clamped:
+        ex.unwatch_body(truss)
         yield from ctx.wait(0.3)
         return Reason.DROPPED, (
             f"the claws closed to {opening * 1000:.1f} mm without clamping the peduncle "
@@ -496,6 +500,7 @@ def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
         )
     ex.holds.attach("left", truss)
     ex.contacts.set_ignored("left", [truss])
+    ex.watch_held("left", truss)
     return Reason.OK, ""
 
 
@@ -580,6 +585,7 @@ def run_place(ctx: ArmContext, p: Any) -> Action:
         return _reach_failed(status) or (Reason.OK, "")
     ex.holds.detach(ctx.arm)
     ex.contacts.set_ignored(ctx.arm, [])
+    ex.unwatch_body(body)
     actuator = GRIP_ACTUATOR[ctx.arm]
     ctx.set_tool(actuator, ex.tool_range(actuator)[1])
     if ctx.arm == "left":

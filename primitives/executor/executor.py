@@ -641,12 +641,32 @@ class Executor:
         """Geoms of every leaf."""
         return self.world.leaf_geoms
 
-    def detach_truss(self, truss: int) -> None:
-        """Cut: switch off the truss's peduncle weld(s)."""
+    def detach_truss(self, truss: int, carrier: str | None = None) -> None:
+        """Cut: switch off the truss's peduncle weld(s).
+
+        The IK stops keeping the ``carrier`` arm (the cutter, whose claws hold it; None:
+        every arm) off the truss's fruit; the other arm stays off them until the truss
+        is let go (:meth:`unwatch_body`).
+        """
         for e in self.world.truss_welds.get(truss, []):
             self.data.eq_active[e] = 0
-        self.ik.unwatch_geoms(np.flatnonzero(self.model.geom_bodyid == truss))
-        self._pairs_changed()
+        geoms = np.flatnonzero(self.model.geom_bodyid == truss)
+        if self.ik.unwatch_geoms(geoms, arms=None if carrier is None else (carrier,)):
+            self._pairs_changed()
+
+    def watch_held(self, arm: str, body: int) -> None:
+        """Keep the fruit of ``body``, which ``arm``'s tool now holds, clear as it is carried.
+
+        See :meth:`DualArmIK.watch_held`: until it is let go (:meth:`unwatch_body`).
+        """
+        geoms = np.flatnonzero(self.model.geom_bodyid == body)
+        if self.ik.watch_held(arm, geoms, self.holds.tool_bodies[arm]):
+            self._pairs_changed()
+
+    def unwatch_body(self, body: int) -> None:
+        """Stop keeping any arm off ``body``'s geoms (a truss let go, or fallen)."""
+        if self.ik.unwatch_geoms(np.flatnonzero(self.model.geom_bodyid == body)):
+            self._pairs_changed()
 
     def watch_cut_target(self, truss: int | None) -> None:
         """Keep the cutter's arm off this truss's fruit (None: off no truss's).
@@ -667,7 +687,7 @@ class Executor:
     def _index_arm_pairs(self) -> None:
         """Per arm, the IK's watched pairs it takes part in (again after unwatching)."""
         for a in ARMS:
-            geoms = set(self.ik.arms[a].geoms)
+            geoms = set(self.ik.arms[a].geoms).union(self.ik.carried_geoms(a))
             self.arm_pairs[a] = [p for p in self.ik.pairs if p[0] in geoms or p[1] in geoms]
 
     def in_place(self, place: str, body: int) -> bool:

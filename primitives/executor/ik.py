@@ -262,12 +262,19 @@ FRUIT_CLEAR_ARMS: tuple[str, ...] = ("right",)
 #: truss is cut or the arm is home again. Its links, housing and claws then stay off
 #: that truss, not off its neighbours, which a cut's forearm may brush.
 TARGET_FRUIT_ARMS: tuple[str, ...] = ("left",)
+#: Links (without arm prefix) of an arm that a body its tool carries (a cut truss) is
+#: kept off (``held_self`` pairs, :meth:`DualArmIK.watch_held`): the carried truss
+#: swung into the cutter's own upper arm on the way to the bin (64-133 N, colour
+#: moderate 24 and 34).
+HELD_CLEAR_LINKS: tuple[str, ...] = ("upper_arm_link", "forearm_link")
 #: Minimum distances per kind of watched pair [m]: between the arms; between an arm
 #: and the robot's own base, torso and head; between an arm's links and the rigid
 #: plant/greenhouse parts; between a tool (which must work close to the stem) and them.
 PAIR_MIN_DISTANCES: dict[str, float] = {
     "arm_fruit": FRUIT_CLEARANCE_M,
     "arm_target_fruit": FRUIT_CLEARANCE_M,
+    "held_self": FRUIT_CLEARANCE_M,
+    "held_fruit": FRUIT_CLEARANCE_M,
     "arm_arm": MIN_DISTANCE_M,
     "arm_body": 0.005,
     "arm_rigid": MIN_DISTANCE_M,
@@ -502,6 +509,8 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
             proposed by the candidate model (default: none).
         watch_measured: Per pair, whether its measured distance counts when
             :meth:`rows` is given the simulated state (default: every pair).
+        jacobian_bodies: Per geom, the body whose Jacobian its nearest point moves
+            with, where that is not its own (a carried truss's fruit: the tool's).
     """
 
     def __init__(
@@ -514,6 +523,7 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         detection_distance: float,
         direct: Sequence[bool] | None = None,
         watch_measured: Sequence[bool] | None = None,
+        jacobian_bodies: Mapping[int, int] | None = None,
     ) -> None:
         super().__init__(
             model,
@@ -554,6 +564,9 @@ class PairCollisionLimit(mink.CollisionAvoidanceLimit):
         self._driven_cache: dict[frozenset[str], _DrivenPairs] = {}
         self._sel = self._driven_pairs(frozenset(ARMS))
         self._bodies = model.geom_bodyid.tolist()
+        # A carried geom's rows move with the tool body that holds it.
+        for g, body in (jacobian_bodies or {}).items():
+            self._bodies[g] = int(body)
         self._jac1 = np.empty((3, model.nv))
         self._jac2 = np.empty((3, model.nv))
         self._fromto_1 = self._fromto[:3]  # nearest point on the first geom [m]
@@ -882,6 +895,15 @@ class DualArmIK:
             "arm_target_fruit", []
         )
         self.pair_groups["arm_target_fruit"] = []
+        self.pair_groups["held_self"] = []
+        self.pair_groups["held_fruit"] = []
+        #: The fruit (and rachis) geoms still hanging on their plants (unwatched ones
+        #: leave): what a carried truss is kept off (``held_fruit``).
+        self._fruit = frozenset(fruit_geoms(model))
+        self._hanging_fruit: set[int] = set(self._fruit)
+        #: Per carried geom, the arm that carries it and the tool body its collision
+        #: rows move with (:meth:`watch_held`).
+        self._carried: dict[int, tuple[str, int]] = {}
         self.min_distances = dict(PAIR_MIN_DISTANCES)
         self.min_distances["arm_arm"] = self.min_distances["arm_rigid"] = float(min_distance)
         self.pairs = [
@@ -959,6 +981,7 @@ class DualArmIK:
         model = self.model
         collision_gain, detection_distance = self._collision_args
         geom_arm = {g: arm for arm in ARMS for g in self.arms[arm].geoms}
+        geom_arm.update({g: arm for g, (arm, _) in self._carried.items()})
         # The cutter_self pairs would split the candidate model's geom classes past
         # its 32 bits (measured: 20 -> 33 class pairs): measured on every evaluation.
         direct = set(self.pair_groups.get("cutter_self", ()))
@@ -977,6 +1000,7 @@ class DualArmIK:
             detection_distance,
             direct=[(a, b) in direct for a, b, _ in self.pairs],
             watch_measured=[(a, b) in arm_arm for a, b, _ in self.pairs],
+            jacobian_bodies={g: body for g, (_, body) in self._carried.items()},
         )
 
     def watch_target_fruit(self, geoms: Sequence[int]) -> bool:
@@ -1001,31 +1025,92 @@ class DualArmIK:
         self._rebuild_collision_limit()
         return True
 
+    def watch_held(self, arm: str, geoms: Sequence[int], tool_body: int) -> bool:
+        """Keep the fruit ``arm``'s tool now carries (``geoms``) off what they could hit.
+
+        The carried geoms' collision rows move with ``tool_body`` (the body the hold
+        welds them to: their Jacobian is the tool's at their points), so the carrying
+        arm keeps them off its own :data:`HELD_CLEAR_LINKS` (``held_self``) and off
+        the fruit still hanging on the plants (``held_fruit``), and the two arms
+        share the other arm's pairs with them (``arm_fruit``). Until the body is let
+        go (:meth:`unwatch_geoms`). Returns whether the pairs changed.
+        """
+        held = {int(g) for g in geoms} & self._fruit
+        if not held:
+            return False
+        links = [
+            g
+            for g in self.arms[arm].geoms
+            if _name(self.model, mujoco.mjtObj.mjOBJ_BODY, int(self.model.geom_bodyid[g]))
+            in {f"{arm}/{n}" for n in HELD_CLEAR_LINKS}
+        ]
+        others = sorted(self._hanging_fruit - held)
+        groups = {
+            "held_self": list(itertools.product(sorted(held), links)),
+            "held_fruit": list(itertools.product(sorted(held), others)),
+        }
+        for kind, ps in groups.items():
+            pairs = sorted({(min(a, b), max(a, b)) for a, b in ps})
+            self.pair_groups[kind] = sorted(set(self.pair_groups[kind]).union(pairs))
+            known = {(a, b) for a, b, _ in self.pairs}
+            dmin = self.min_distances[kind]
+            self.pairs += [(a, b, dmin) for a, b in pairs if (a, b) not in known]
+        self._carried.update({g: (arm, int(tool_body)) for g in held})
+        self._hanging_fruit -= held
+        self._driven.clear()
+        self._driven_keys.clear()
+        self._rebuild_collision_limit()
+        return True
+
+    def carried_geoms(self, arm: str) -> list[int]:
+        """The geoms ``arm``'s tool carries whose pairs are watched (:meth:`watch_held`)."""
+        return [g for g, (a, _) in self._carried.items() if a == arm]
+
     def _rebuild_collision_limit(self) -> None:
         """A new collision limit over :attr:`pairs`, in :attr:`limits` too."""
         prev = self.collision_limit
         self._build_collision_limit()
         self.limits = [self.collision_limit if lim is prev else lim for lim in self.limits]
 
-    def unwatch_geoms(self, geoms: Sequence[int]) -> None:
-        """Stop watching every pair with one of ``geoms`` (a cut truss's fruit).
+    def unwatch_geoms(self, geoms: Sequence[int], arms: Sequence[str] | None = None) -> bool:
+        """Stop watching the pairs of ``geoms`` (a cut truss's fruit) with ``arms``' geoms.
 
         A detached truss moves with the claws or lies in the bin: its fruit are no
-        obstacle the IK can keep clear of (the claws carry them along).
+        obstacle the arm that carries them can keep clear of (the claws carry them
+        along), while the other arm still can (the hand's way home passed through a
+        carried truss at 90-225 N). ``arms`` None: with every geom. Returns whether a
+        pair was dropped (the executor then re-indexes its pairs).
         """
         drop = {int(g) for g in geoms}
-        self.target_fruit_pairs = [
-            (a, b) for a, b in self.target_fruit_pairs if a not in drop and b not in drop
-        ]
-        kept = [(a, b, d) for a, b, d in self.pairs if a not in drop and b not in drop]
+        if arms is None:
+            other: set[int] | None = None
+        else:
+            other = {int(g) for a in arms for g in self.arms[a].geoms}
+
+        def dropped(a: int, b: int) -> bool:
+            if a in drop:
+                return other is None or b in other
+            if b in drop:
+                return other is None or a in other
+            return False
+
+        if arms is None:
+            self._hanging_fruit -= drop
+            for g in drop:
+                self._carried.pop(g, None)
+        self.target_fruit_pairs = [(a, b) for a, b in self.target_fruit_pairs if not dropped(a, b)]
+        kept = [(a, b, d) for a, b, d in self.pairs if not dropped(a, b)]
         if len(kept) == len(self.pairs):
-            return
+            return False
         self.pairs = kept
         self.pair_groups = {
-            k: [(a, b) for a, b in ps if a not in drop and b not in drop]
-            for k, ps in self.pair_groups.items()
+            k: [(a, b) for a, b in ps if not dropped(a, b)] for k, ps in self.pair_groups.items()
         }
+        # (the QP buffers are sized by the pair count)
+        self._driven.clear()
+        self._driven_keys.clear()
         self._rebuild_collision_limit()
+        return True
 
     def _freezer(self, active: frozenset[str]) -> mink.DofFreezingTask:
         task = self._freeze.get(active)
