@@ -8,6 +8,7 @@ from fakes import fake_runtime
 
 from harvest_bt.behaviours import blackboard
 from harvest_bt.behaviours.idioms import copick_loop, harvest_row
+from harvest_bt.behaviours.trees import build_tree
 
 
 def paper_protocol(max_leaf_attempts=4):
@@ -379,11 +380,31 @@ def test_perception_failure_fails_truss_with_reason():
 
 
 def test_harvest_order_by_occlusion_and_distance():
-    # truss1 is hidden, truss0 and truss2 clear: clear ones first, nearest first
-    rt, world, ex, per = fake_runtime([[], [0.9], []])
+    # truss1 is hidden, truss0 and truss2 clear: clear ones first, nearest first (with
+    # the cutter's side weighed in not at all)
+    from harvest_bt.behaviours.select_target import SelectTarget
+
+    root = build_tree("copick")
+    (select,) = [n for n in root.iterate() if isinstance(n, SelectTarget)]
+    select.side_weight = 0.0
+    rt, world, ex, per = fake_runtime([[], [0.9], []], root=root)
     assert rt.run(max_sim_time=120)
     order = list(blackboard.read("outcomes"))
     assert order == ["truss0", "truss2", "truss1"]
+
+
+def test_harvest_order_starts_on_the_cutter_s_side():
+    # trusses at y = -0.15, 0.0, 0.15; the cutter (left) works from +y: by default the
+    # row is harvested from its side inwards, the hidden truss1 before the clear truss0
+    from harvest_bt.behaviours.select_target import SIDE_WEIGHT, SelectTarget
+
+    root = build_tree("copick")
+    (select,) = [n for n in root.iterate() if isinstance(n, SelectTarget)]
+    assert select.side_weight == SIDE_WEIGHT > 0 and select.cutter == "left"
+    rt, world, ex, per = fake_runtime([[], [0.9], []], root=root)
+    assert select.cutter_side() == 1.0
+    assert rt.run(max_sim_time=120)
+    assert list(blackboard.read("outcomes")) == ["truss2", "truss1", "truss0"]
 
 
 def test_base_moves_to_next_working_position_when_none_left_in_reach():
@@ -442,8 +463,17 @@ def test_every_named_tree_runs(tree):
         assert not any(d.node == "ReEvaluate" for d in rt.decisions.decisions)
     if tree == "offset_cut":
         assert "cut_point" not in per.asked
-        cut = next(p for p in rt.channel.report() if p["json"]["action"] == "cut_and_grip")
-        assert cut["json"]["target"] == pytest.approx([0.55, -0.15 + 0.06, 1.10 + 0.06])
+        cuts = [
+            p["json"]["target"]
+            for p in rt.channel.report()
+            if p["json"]["action"] == "cut_and_grip"
+        ]
+        # truss0 at y = -0.15, truss1 at 0.0, each at its centre + the stereo offset
+        # (truss1 first: the cutter's side of the row comes first)
+        assert cuts == [
+            pytest.approx([0.55, 0.0 + 0.06, 1.10 + 0.06]),
+            pytest.approx([0.55, -0.15 + 0.06, 1.10 + 0.06]),
+        ]
 
 
 def test_tree_builds_and_draws_without_a_simulator():

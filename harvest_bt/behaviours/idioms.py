@@ -28,7 +28,7 @@ from harvest_bt.behaviours.position_base import PositionBase
 from harvest_bt.behaviours.re_evaluate import ReEvaluate
 from harvest_bt.behaviours.release_leaf import ReleaseLeaf
 from harvest_bt.behaviours.safety import SafetyGuard
-from harvest_bt.behaviours.select_target import SelectTarget
+from harvest_bt.behaviours.select_target import SIDE_WEIGHT, SelectTarget
 
 Behaviour = py_trees.behaviour.Behaviour
 
@@ -223,7 +223,10 @@ def cut_only(
 
 
 def harvest_row(
-    per_truss: Behaviour, arms: tuple[str, ...] = ("left", "right"), name: str = "Harvest row"
+    per_truss: Behaviour,
+    arms: tuple[str, ...] = ("left", "right"),
+    name: str = "Harvest row",
+    side_weight: float = SIDE_WEIGHT,
 ) -> Behaviour:
     """The whole row: target by target, then the next working position, under a guard.
 
@@ -231,6 +234,8 @@ def harvest_row(
         per_truss: The subtree that works on ``target`` (e.g. :func:`copick_loop`).
         arms: Arms that must reach a truss for it to be a target.
         name: Name of the root.
+        side_weight: :class:`SelectTarget`'s weight of the cutter's side in its cost
+            [1/m] (0: occlusion and distance only).
     """
     truss = py_trees.composites.Sequence(name="Next truss", memory=True)
     # Arms home first, so the camera looks for the next target with them out of its
@@ -239,7 +244,7 @@ def harvest_row(
         [
             clear_view(),
             PositionBase(name="Back to work", goal="work"),
-            SelectTarget(arms=arms),
+            SelectTarget(arms=arms, side_weight=side_weight),
             pick_and_record(per_truss),
         ]
     )

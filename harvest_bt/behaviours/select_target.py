@@ -1,15 +1,19 @@
-"""SelectTarget: choose the next truss by an occlusion + distance cost.
+"""SelectTarget: choose the next truss by an occlusion, distance and row-side cost.
 
 After the VR expert-capture paper's path reward: experts picked the least occluded,
 nearest fruit first. Each ripe truss in view that is within reach of the arms named in
 ``arms`` (the workspace boxes of the robot profile, shifted by the base's rail
 position) and not dealt with yet gets
 
-    cost = occlusion_weight * occlusion_ratio + distance_weight * distance [m]
+    cost = occlusion_weight * occlusion_ratio + distance_weight * distance
+           - side_weight * lateral
 
-where ``distance`` runs from the last truss dealt with (from the base's working
-position at first). The cheapest becomes ``target``; the rest, in cost order,
-``targets``. FAILURE when none is left here (the row idiom then moves the base).
+where ``distance`` [m] runs from the last truss dealt with (from the base's working
+position at first) and ``lateral`` [m] is the truss's position along the row, from
+the base, towards the cutter's side (the side of the cutter arm's workspace): the
+trusses on that side come first (:data:`SIDE_WEIGHT`). The cheapest becomes
+``target``; the rest, in cost order, ``targets``. FAILURE when none is left here (the
+row idiom then moves the base).
 """
 
 from __future__ import annotations
@@ -23,6 +27,12 @@ from primitives.exceptions import HarvestBTError
 
 #: Trusses closer than this to one dealt with are the same truss [m].
 SAME_TRUSS_M = 0.10
+#: Weight of a truss's position along the row towards the cutter's side [1/m]: the
+#: trusses on that side come first. The cutter's forearm reaches across its own side
+#: to a cut: on the default scene (seed 0), harvesting from the other end, its wrist
+#: pressed the next plant's truss at 750 N while cutting and carrying; with that side
+#: harvested first it met no hanging truss (fruit forces 0 / 63 / 752 N -> 4 / 0 / 0).
+SIDE_WEIGHT = 10.0
 
 
 class SelectTarget(PerceivingNode):
@@ -34,6 +44,9 @@ class SelectTarget(PerceivingNode):
         occlusion_weight: Weight of the occluded share in the cost [1].
         distance_weight: Weight of the distance in the cost [1/m].
         margin: Keep this far inside the workspace boxes [m].
+        cutter: The arm that cuts; its side of the row comes first.
+        side_weight: Weight of the position towards the cutter's side in the cost
+            [1/m] (:data:`SIDE_WEIGHT`; 0: none).
     """
 
     def __init__(
@@ -43,12 +56,22 @@ class SelectTarget(PerceivingNode):
         occlusion_weight: float = 1.0,
         distance_weight: float = 2.0,
         margin: float = 0.03,
+        cutter: str = "left",
+        side_weight: float = SIDE_WEIGHT,
     ) -> None:
         super().__init__(name)
         self.arms = tuple(arms)
         self.occlusion_weight = float(occlusion_weight)
         self.distance_weight = float(distance_weight)
         self.margin = float(margin)
+        self.cutter = str(cutter)
+        self.side_weight = float(side_weight)
+
+    def cutter_side(self) -> float:
+        """+1 when the cutter's workspace lies towards +y of the other arm's, else -1."""
+        profile = self._profile()
+        other = "right" if self.cutter == "left" else "left"
+        return 1.0 if profile.arm(self.cutter).centre_y >= profile.arm(other).centre_y else -1.0
 
     def reachable(self, position: tuple[float, float, float], rail: float) -> bool:
         """True when every arm in :attr:`arms` reaches ``position`` from rail ``rail``."""
@@ -84,6 +107,7 @@ class SelectTarget(PerceivingNode):
             return common.Status.FAILURE
         handled = list(self.bb.handled)
         origin = handled[-1] if handled else (0.5, rail, 1.15)
+        side = self.cutter_side() if self.side_weight else 0.0
         scored = []
         for truss in candidates:
             ratio = 0.0
@@ -92,8 +116,10 @@ class SelectTarget(PerceivingNode):
                     ratio = float(self.ask("occlusion", obs, truss).ratio)
                 except HarvestBTError:
                     ratio = 1.0
-            cost = self.occlusion_weight * ratio + self.distance_weight * math.dist(
-                origin, truss.position
+            cost = (
+                self.occlusion_weight * ratio
+                + self.distance_weight * math.dist(origin, truss.position)
+                - self.side_weight * side * (float(truss.position[1]) - rail)
             )
             scored.append((cost, truss.id, truss))
         scored.sort(key=lambda item: (item[0], item[1]))
