@@ -6,8 +6,9 @@ it until the row is done or a simulated-time limit, then scores every ripe truss
 against the ground truth and returns the :class:`~harvest_bt.report.Report`.
 
 Scoring uses ground truth only after the run: a truss counts as ``harvested`` only
-when the tree says so *and* the simulator has it in the bin; a ripe truss the tree
-never chose is ``missed`` (``not detected``).
+when the tree says so, the simulator has it in the bin *and* no fruit of it was
+crushed (:data:`CRUSH_FORCE_N`); a ripe truss the tree never chose is ``missed``
+(``not detected``).
 """
 
 from __future__ import annotations
@@ -75,8 +76,9 @@ class SimWorld(Protocol):
 #: them [N] (``primitives.executor.contacts.FruitPressMonitor``: over 50 ms, not a
 #: brush or an impact's spike): ripe tomatoes bruise and split under some tens of
 #: newtons of compression. Reported per truss (``fruit_force_n``, ``fruit_crushed``);
-#: the ``harvested`` outcome does not yet require it (the evaluation's "no fruit
-#: crushed" columns do; README, integration notes 18).
+#: a truss in the bin with a fruit crushed is not ``harvested`` (the contract's
+#: outcome: detached, held, placed in the bin, no fruit crushed) but ``failed``
+#: (``fruit crushed``).
 CRUSH_FORCE_N = 50.0
 
 
@@ -191,6 +193,8 @@ def score_trusses(
             peak = float(force(t.id))
             row["fruit_force_n"] = round(peak, 1)
             row["fruit_crushed"] = peak > CRUSH_FORCE_N
+            if row["fruit_crushed"] and row["outcome"] == "harvested":
+                row.update(outcome="failed", reason="fruit crushed")
         rows.append(row)
     used = {key for key, _ in matched.values()}
     return rows, [k for k in outcomes if k not in used]

@@ -45,8 +45,8 @@ class TrussReport(_Open):
         description="Cut point the tree sent to the cutter [m], world frame; null if none."
     )
     outcome: Outcome = Field(
-        description="harvested (detached, held, placed in the bin), dropped, missed, "
-        "skipped or failed."
+        description="harvested (detached, held, placed in the bin, no fruit crushed), "
+        "dropped, missed, skipped or failed."
     )
     reason: str = Field(description="Why, in a word or two; empty when harvested.")
     leaf_attempts: int = Field(ge=0, description="Leaf attempts (grasp, lift, re-evaluate) made.")
@@ -63,9 +63,9 @@ class TrussReport(_Open):
     )
     fruit_crushed: bool | None = Field(
         default=None,
-        description="fruit_force_n over the crush force (50 N): fruit crushed. The "
-        "harvested outcome does not require false yet (the evaluation's 'no fruit "
-        "crushed' figures do); null if not measured.",
+        description="fruit_force_n over the crush force (50 N): fruit crushed (the "
+        "truss is then not harvested: outcome failed, reason 'fruit crushed'); null if "
+        "not measured.",
     )
 
 

@@ -89,6 +89,27 @@ def test_tree_says_harvested_but_simulator_disagrees():
     assert res.report.trusses[0].outcome == "harvested"
 
 
+def test_a_binned_truss_with_a_fruit_crushed_is_not_harvested():
+    # the contract's harvested: detached, held, placed in the bin, no fruit crushed
+    from harvest_bt.behaviours import blackboard
+    from harvest_bt.episode import CRUSH_FORCE_N, score_trusses
+
+    world = FakeSimWorld([[], []])
+    run_episode(world, EpisodeConfig())
+    forces = {world.trusses[0].id: CRUSH_FORCE_N + 0.5, world.trusses[1].id: 12.0}
+    world.fruit_force = lambda truss_id: forces[truss_id]
+    rows, _ = score_trusses(world, blackboard.read("outcomes"))
+    crushed, gentle = rows
+    assert crushed["sim_state"] == gentle["sim_state"] == "binned"
+    assert (crushed["outcome"], crushed["reason"], crushed["fruit_crushed"]) == (
+        "failed",
+        "fruit crushed",
+        True,
+    )
+    assert crushed["fruit_force_n"] == CRUSH_FORCE_N + 0.5
+    assert (gentle["outcome"], gentle["fruit_crushed"]) == ("harvested", False)
+
+
 def test_undetected_truss_is_missed():
     world = FakeSimWorld([[]])
     world.world.trusses[0].state = "hidden"  # the fake perceiver only reports hanging ones

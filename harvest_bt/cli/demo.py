@@ -62,7 +62,7 @@ def summary(report: Any) -> str:
         force = "-" if t.fruit_force_n is None else f"{t.fruit_force_n:.0f}"
         if t.fruit_crushed:
             force += "!"
-            crushed += t.outcome == "harvested"
+            crushed += 1
         lines.append(
             f"{t.id:<16} {t.difficulty:<9} {t.occlusion_ratio:>5.2f} {t.outcome:<10} "
             f"{t.reason[:24]:<24} {t.leaf_attempts:>4} {cycle:>7} "
@@ -79,7 +79,7 @@ def summary(report: Any) -> str:
     if crushed:
         lines.append(
             f"fruit N: the largest force the robot kept on one of the truss's fruit; '!': "
-            f"over the crush force ({crushed} harvested with fruit crushed)"
+            f"over the crush force ({crushed} with fruit crushed: not harvested)"
         )
     return "\n".join(lines)
 

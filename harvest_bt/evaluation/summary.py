@@ -16,8 +16,10 @@ One row per truss difficulty and method, from the reports in ``results.jsonl``:
 - leaf attempts: per truss;
 - harvested with no fruit crushed: harvested trusses whose report says no fruit was
   kept pressed by the robot over the crush force (``fruit_crushed`` false; the issue's
-  definition of a harvest; reports without the key count as not known: ``null``), and
-  the median of the trusses' largest sustained fruit force [N].
+  definition of a harvest, which the ``harvested`` outcome itself requires since
+  2026-12-25: the two agree on reports written since; reports without the key count
+  as not known: ``null``), and the median of the trusses' largest sustained fruit
+  force [N].
 """
 
 from __future__ import annotations
