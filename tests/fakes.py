@@ -348,13 +348,14 @@ def fake_runtime(
     max_leaf_attempts: int = 4,
     working_positions: list[float] | None = None,
     root: Any = None,
+    dy: float = 0.15,
     **kwargs: Any,
 ) -> tuple[Any, FakeWorld, FakeExecutor, FakePerceiver]:
-    """A TreeRuntime over a fake world, executor and perceiver."""
+    """A TreeRuntime over a fake world (trusses ``dy`` apart), executor and perceiver."""
     from harvest_bt.behaviours.runtime import TreeRuntime
     from harvest_bt.behaviours.trees import build_tree
 
-    world = FakeWorld(leaves)
+    world = FakeWorld(leaves, dy=dy)
     executor = FakeExecutor(world, script)
     perceiver = FakePerceiver(world)
     if root is None:

@@ -407,6 +407,26 @@ def test_harvest_order_starts_on_the_cutter_s_side():
     assert list(blackboard.read("outcomes")) == ["truss2", "truss1", "truss0"]
 
 
+def test_blobs_closer_than_the_side_band_are_ordered_without_the_side():
+    # three detections within SIDE_BAND_M along the row (a truss seen in pieces between
+    # leaves; within SAME_TRUSS_M too, so one is worked on): the clear one nearest the
+    # base is chosen with the side weighed in as without it, not the partly hidden
+    # truss2 on the cutter's side (which a side term over the blobs would choose)
+    from harvest_bt.behaviours.select_target import SIDE_BAND_M, SelectTarget
+
+    orders = []
+    for weight in (None, 0.0):
+        root = build_tree("copick")
+        (select,) = [n for n in root.iterate() if isinstance(n, SelectTarget)]
+        if weight is not None:
+            select.side_weight = weight
+        rt, world, ex, per = fake_runtime([[], [], [0.6]], root=root, dy=0.045)
+        assert world.trusses[-1].position[1] - world.trusses[0].position[1] < SIDE_BAND_M
+        assert rt.run(max_sim_time=120)
+        orders.append(list(blackboard.read("outcomes")))
+    assert orders[0] == orders[1] and orders[0][0] != "truss2", orders
+
+
 def test_base_moves_to_next_working_position_when_none_left_in_reach():
     rt, world, ex, per = fake_runtime([[], [], [], []], working_positions=[0.0, 0.5])
     # trusses at y = -0.15, 0.0, 0.15, 0.30; 0.30 is out of reach from rail 0 (left/right

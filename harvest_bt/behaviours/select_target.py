@@ -6,12 +6,14 @@ nearest fruit first. Each ripe truss in view that is within reach of the arms na
 position) and not dealt with yet gets
 
     cost = occlusion_weight * occlusion_ratio + distance_weight * distance
-           - side_weight * lateral
+           + side_weight * behind
 
 where ``distance`` [m] runs from the last truss dealt with (from the base's working
-position at first) and ``lateral`` [m] is the truss's position along the row, from
-the base, towards the cutter's side (the side of the cutter arm's workspace): the
-trusses on that side come first (:data:`SIDE_WEIGHT`). The cheapest becomes
+position at first) and ``behind`` [m] is how much farther than :data:`SIDE_BAND_M`
+the truss lies from the candidate farthest towards the cutter's side (the side of the
+cutter arm's workspace) along the row: the trusses on that side come first
+(:data:`SIDE_WEIGHT`), while blobs of one truss (a truss seen in pieces between
+leaves) are ordered by occlusion and distance alone. The cheapest becomes
 ``target``; the rest, in cost order, ``targets``. FAILURE when none is left here (the
 row idiom then moves the base).
 """
@@ -27,12 +29,17 @@ from primitives.exceptions import HarvestBTError
 
 #: Trusses closer than this to one dealt with are the same truss [m].
 SAME_TRUSS_M = 0.10
-#: Weight of a truss's position along the row towards the cutter's side [1/m]: the
-#: trusses on that side come first. The cutter's forearm reaches across its own side
-#: to a cut: on the default scene (seed 0), harvesting from the other end, its wrist
-#: pressed the next plant's truss at 750 N while cutting and carrying; with that side
-#: harvested first it met no hanging truss (fruit forces 0 / 63 / 752 N -> 4 / 0 / 0).
-SIDE_WEIGHT = 10.0
+#: Weight of a truss's lag behind the truss farthest towards the cutter's side, along
+#: the row, in the cost [1/m] (beyond :data:`SIDE_BAND_M`): the trusses on that side
+#: come first. The cutter's forearm reaches across its own side to a cut: on the
+#: default scene (seed 0), harvesting from the other end, its wrist pressed the next
+#: plant's truss at 750 N while cutting and carrying; with that side harvested first
+#: it met no hanging truss (fruit forces 0 / 63 / 752 N -> 4 / 0 / 0).
+SIDE_WEIGHT = 20.0
+#: Lags along the row up to this count for nothing [m]: the colour perceiver sees a
+#: truss behind leaves as several blobs a few cm apart (hard 32: four within 6 cm),
+#: which are ordered by occlusion and distance (a side term over them lost hard 32).
+SIDE_BAND_M = 0.10
 
 
 class SelectTarget(PerceivingNode):
@@ -45,8 +52,8 @@ class SelectTarget(PerceivingNode):
         distance_weight: Weight of the distance in the cost [1/m].
         margin: Keep this far inside the workspace boxes [m].
         cutter: The arm that cuts; its side of the row comes first.
-        side_weight: Weight of the position towards the cutter's side in the cost
-            [1/m] (:data:`SIDE_WEIGHT`; 0: none).
+        side_weight: Weight of the lag behind the truss farthest towards the
+            cutter's side in the cost [1/m] (:data:`SIDE_WEIGHT`; 0: none).
     """
 
     def __init__(
@@ -108,6 +115,7 @@ class SelectTarget(PerceivingNode):
         handled = list(self.bb.handled)
         origin = handled[-1] if handled else (0.5, rail, 1.15)
         side = self.cutter_side() if self.side_weight else 0.0
+        front = max(side * (float(t.position[1]) - rail) for t in candidates)
         scored = []
         for truss in candidates:
             ratio = 0.0
@@ -119,7 +127,8 @@ class SelectTarget(PerceivingNode):
             cost = (
                 self.occlusion_weight * ratio
                 + self.distance_weight * math.dist(origin, truss.position)
-                - self.side_weight * side * (float(truss.position[1]) - rail)
+                + self.side_weight
+                * max(0.0, front - side * (float(truss.position[1]) - rail) - SIDE_BAND_M)
             )
             scored.append((cost, truss.id, truss))
         scored.sort(key=lambda item: (item[0], item[1]))
