@@ -258,6 +258,13 @@ def test_cut_short_with_the_leaf_held_lets_go_and_cuts_again():
     assert cuts[-1] == cuts[0]
     qs = [d.node for d in rt.decisions.decisions if d.question == "cut_point"]
     assert "CutAndGrip (hand away)" not in qs
+    # the first cut goes the executor's default way, the one with the hand away planned
+    transits = [
+        p["json"].get("transit")
+        for p in rt.channel.report()
+        if p["json"]["action"] == "cut_and_grip"
+    ]
+    assert transits == [None, "planned"]
 
 
 def test_with_the_leaf_held_the_cut_tries_no_other_approach_before_letting_go():

@@ -330,6 +330,14 @@ MALFORMED = [
         True,
     ),
     (
+        "unknown-transit",
+        _j(_grasp(transit="joint")),
+        1,
+        "transit",
+        "'joint' is not one of 'planned', 'straight'",
+        True,
+    ),
+    (
         "unknown-frame",
         _j(_grasp(frame="robot")),
         1,

@@ -177,3 +177,19 @@ def test_real_hard_truss_is_harvested():
     assert world.truss_state(row.id) == "binned"
     actions = [p["action"] for p in sent]
     assert actions.index("grasp") < actions.index("lift") < actions.index("cut_and_grip")
+
+
+def test_the_cut_after_letting_go_of_the_leaf_is_planned_and_harvests():
+    """Colour moderate seed 43: the cut with the leaf held ends short (the cutter's
+    upper arm at the truss), the hand lets go, and the cut with the hand away takes a
+    planned way to its pre-cut pose; it harvests (a straight line there dragged the
+    fallen leaf between the blades: seven ``cut_blocked`` tries)."""
+    world, res, sent = _run("moderate", 43, max_sim=60.0)
+    (row,) = res.report.to_json()["trusses"]
+    assert row["outcome"] == "harvested", row
+    prims = res.report.to_json()["primitives"]
+    away = [p for p in prims if p["node"] == "CutAndGrip (hand away)"]
+    cuts = [p for p in away if p["json"]["action"] == "cut_and_grip"]
+    assert cuts and all(p["json"]["transit"] == "planned" for p in cuts)
+    assert cuts[-1]["status"] == "succeeded"
+    assert ("right", "release") in [(p["json"]["arm"], p["json"]["action"]) for p in prims]

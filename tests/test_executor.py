@@ -898,6 +898,46 @@ def test_grasp_closing_axis_sets_the_fingers_direction():
     assert abs(float(x @ axis)) > np.cos(np.radians(3.0)), x
 
 
+@pytest.mark.parametrize(
+    ("arm", "action", "transit", "planned"),
+    [
+        ("right", "grasp", None, True),  # the executor's default for the hand
+        ("right", "grasp", "straight", False),
+        ("left", "cut_and_grip", None, False),  # ... and for the cutter
+        ("left", "cut_and_grip", "planned", True),
+    ],
+)
+def test_transit_field_chooses_a_planned_or_straight_way_in(
+    monkeypatch, arm, action, transit, planned
+):
+    """``transit`` picks the way to a far pre-grasp pose: ``planned`` asks the transit
+    planner for a configuration there (and reaches straight when it finds none),
+    ``straight`` follows a Cartesian line; either way the tool ends at the target."""
+    from primitives.executor import arm as arm_module
+
+    asked = []
+    real = arm_module.plan_transit
+
+    def spy(ex, which, *args, **kwargs):
+        asked.append(which)
+        return real(ex, which, *args, **kwargs)
+
+    monkeypatch.setattr(arm_module, "plan_transit", spy)
+    model, data = robot_only()
+    ex = Executor(model, data)
+    target = [0.5, -0.25, 1.1] if arm == "right" else [0.5, 0.25, 1.1]
+    prim = {"arm": arm, "action": action, "target": target, "approach": [1.0, 0.0, 0.0]}
+    if action == "grasp":
+        prim["grip_width"] = 0.01
+    if transit is not None:
+        prim["transit"] = transit
+    r = _run(ex, ex.submit(prim))
+    # Nothing there to hold or to cut: the reach is what is measured.
+    assert r.reason in (Reason.MISSED, Reason.CUT_BLOCKED), r
+    assert r.final_error_mm <= 2.0, r
+    assert bool(asked) == planned and set(asked) <= {arm}, asked
+
+
 def test_transit_plan_reaches_the_pose_and_keeps_the_pairs_clear():
     """The planner's configuration puts the tool at the pose, clear of the watched pairs."""
     from primitives.executor.planner import _clear, plan_transit

@@ -124,6 +124,8 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
             go after), first ``move`` the cutter this far away from the hand
             (:data:`AWAY_FROM_HAND_M`; along hand -> cutter, its part towards the plant
             dropped), then fail with the cut's reason. 0: fail at once.
+        transit: The cut's ``transit`` (``planned``: a joint-space move to a planned
+            pre-cut configuration; ``straight``; None: the executor's default, straight).
     """
 
     #: Reach failures after which another approach is tried.
@@ -150,8 +152,14 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         sure_blocked_retries: int = 2,
         home_between_blocked: bool = False,
         away_from_hand_m: float = AWAY_FROM_HAND_M,
+        transit: str | None = None,
     ) -> None:
         super().__init__(name, arm=arm, owner=owner, keep_arm=True)
+        if transit not in (None, "planned", "straight"):
+            raise SetupError(
+                f"{self.name}: transit {transit!r}; valid: None, 'planned', 'straight'"
+            )
+        self.transit = transit
         if not away_from_hand_m >= 0.0:
             raise SetupError(
                 f"{self.name}: away_from_hand_m must be >= 0 [m], got {away_from_hand_m!r}"
@@ -200,6 +208,8 @@ class CutAndGrip(PrimitiveAction, PerceivingNode):
         if target is None:
             raise NodeFailure("failed", "no target")
         primitive: dict[str, Any] = {"arm": self.arm, "action": "cut_and_grip", "speed": self.speed}
+        if self.transit is not None:
+            primitive["transit"] = self.transit
         obs = None
         answer: Any = None
         if self.source == "offset":

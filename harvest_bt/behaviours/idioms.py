@@ -124,7 +124,11 @@ def copick_loop(
         let_go_retry: When the cut ends short (``collision``, ``ik_stalled``,
             ``unreachable``) with the leaf held, release it, send the hand home and cut
             once more (:class:`LetGoIfBlocked`), without first trying the cut's other
-            approaches with the hand still in the way.
+            approaches with the hand still in the way. That cut's way to its pre-cut
+            pose is planned (``transit`` ``planned``): the leaf let go falls back over
+            the peduncle, and a straight line there dragged it between the blades
+            (colour moderate seeds 8, 43 and 48 ``cut_blocked``, 35 ``collision``; seeds
+            0-49: harvested 43 -> 45 of 50, 12 and 25 lost; easy and hard unchanged).
     """
     uncover: Behaviour = LeafLoop(
         "Uncover",
@@ -158,6 +162,7 @@ def copick_loop(
                     approach=approach,
                     reach_retries=1,
                     reuse_cut_point=True,
+                    transit="planned",
                 ),
             ]
         )

@@ -255,6 +255,18 @@ def _tool_path_peak_rate(ctx: ArmContext, q1: np.ndarray, samples: int = 25) -> 
     return peak
 
 
+def _planned_transit(ctx: ArmContext, p: Any) -> bool:
+    """Whether a grasp's or a cut's way to its pre-grasp pose is planned (``transit``).
+
+    The primitive's ``transit`` when given, else the executor's default for the arm
+    (:attr:`Executor.transit_planning`: the right hand's grasps).
+    """
+    choice = getattr(p, "transit", None)
+    if choice is None:
+        return ctx.arm in ctx.ex.transit_planning
+    return choice == "planned"
+
+
 def run_grasp(ctx: ArmContext, p: Any) -> Action:
     """Open, reach the grasp point, close to ``grip_width``; hold only within tolerance.
 
@@ -280,7 +292,7 @@ def run_grasp(ctx: ArmContext, p: Any) -> Action:
         quat,
         p.speed,
         approach,
-        transit=ctx.arm in ex.transit_planning,
+        transit=_planned_transit(ctx, p),
         alternatives=alternatives,
     )
     failed = _reach_failed(status, GRASP_TOLERANCE_M)
@@ -468,7 +480,9 @@ def run_cut_and_grip(ctx: ArmContext, p: Any) -> Action:
     cuts = ex.cut_points()
     if cuts:
         ex.watch_cut_target(min(cuts, key=lambda t: float(np.linalg.norm(cuts[t] - target))))
-    status = yield from ctx.reach_to(target, quat, p.speed, approach)
+    status = yield from ctx.reach_to(
+        target, quat, p.speed, approach, transit=_planned_transit(ctx, p)
+    )
     failed = _reach_failed(status, CUT_TOLERANCE_M)
     if failed:
         return failed

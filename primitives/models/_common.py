@@ -108,6 +108,18 @@ Quaternion = Annotated[
 #: Offset of a lift [m], each component within +-MAX_LIFT_OFFSET_M.
 Offset = tuple[OffsetComponent, OffsetComponent, OffsetComponent]
 
+#: How the tool reaches the pre-grasp pose of a far target: a planned joint-space move
+#: or a straight Cartesian line (see ``TRANSIT_DESCRIPTION``).
+Transit = Literal["planned", "straight"]
+
+TRANSIT_DESCRIPTION = (
+    "How the tool gets to the pre-grasp pose on the approach, when it is far: "
+    "'planned' (a joint-space move to an arm configuration planned there, clear of the "
+    "watched parts and fruit, from which the straight approach converges; a straight "
+    "line when none is found) or 'straight' (a Cartesian line). Default: the "
+    "executor's (planned for the right hand's grasps, straight otherwise)."
+)
+
 TARGET_DESCRIPTION = "Position [x, y, z] of the tool centre point [m] in the primitive's frame."
 APPROACH_DESCRIPTION = (
     "Direction [x, y, z] the tool travels along when it comes in (the tool frame's +z); "

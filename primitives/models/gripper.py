@@ -9,10 +9,12 @@ from pydantic import Field, Strict
 from primitives.models._common import (
     APPROACH_DESCRIPTION,
     MAX_GRIP_WIDTH_M,
+    TRANSIT_DESCRIPTION,
     Approach,
     GripWidth,
     NotNull,
     PrimitiveBase,
+    Transit,
     Vec3,
 )
 
@@ -34,6 +36,7 @@ class Grasp(PrimitiveBase):
         closing_axis: Optional direction the tool closes along (the tool frame's x),
             e.g. the normal of a leaf pinched edge-on (normalised); made perpendicular
             to the approach.
+        transit: Optional ``planned`` or ``straight`` way to the pre-grasp pose.
     """
 
     action: Literal["grasp"] = Field(description="Close the tool on something at 'target'.")
@@ -56,6 +59,9 @@ class Grasp(PrimitiveBase):
         "+x), e.g. the normal of a leaf pinched edge-on; any nonzero vector, normalised "
         "[1], with its component along the approach removed. Default: the executor's "
         "(the right hand closes vertically).",
+    )
+    transit: Annotated[Transit | None, NotNull] = Field(
+        default=None, description=TRANSIT_DESCRIPTION
     )
 
 
@@ -84,6 +90,7 @@ class CutAndGrip(PrimitiveBase):
         cut_axis: Optional direction of the peduncle at the cut point, from the stem
             towards the truss (normalised): the executor turns the blades across it
             with the claws on the truss's side and comes in perpendicular to it.
+        transit: Optional ``planned`` or ``straight`` way to the pre-cut pose.
     """
 
     action: Literal["cut_and_grip"] = Field(
@@ -105,4 +112,7 @@ class CutAndGrip(PrimitiveBase):
         "it, the claws on the truss's side, and the tool comes in perpendicular to it "
         "(the approach, or +x, with its component along the axis removed). Default: "
         "the blades keep the claws below them.",
+    )
+    transit: Annotated[Transit | None, NotNull] = Field(
+        default=None, description=TRANSIT_DESCRIPTION
     )
