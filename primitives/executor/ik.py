@@ -1019,9 +1019,6 @@ class DualArmIK:
         self.pairs = [(a, b, d) for a, b, d in self.pairs if (a, b) not in old]
         self.pairs += [(a, b, dmin) for a, b in pairs]
         self.pair_groups["arm_target_fruit"] = pairs
-        # (the QP buffers are sized by the pair count)
-        self._driven.clear()
-        self._driven_keys.clear()
         self._rebuild_collision_limit()
         return True
 
@@ -1057,8 +1054,6 @@ class DualArmIK:
             self.pairs += [(a, b, dmin) for a, b in pairs if (a, b) not in known]
         self._carried.update({g: (arm, int(tool_body)) for g in held})
         self._hanging_fruit -= held
-        self._driven.clear()
-        self._driven_keys.clear()
         self._rebuild_collision_limit()
         return True
 
@@ -1067,7 +1062,12 @@ class DualArmIK:
         return [g for g, (a, _) in self._carried.items() if a == arm]
 
     def _rebuild_collision_limit(self) -> None:
-        """A new collision limit over :attr:`pairs`, in :attr:`limits` too."""
+        """A new collision limit over :attr:`pairs`, in :attr:`limits` too.
+
+        The reduced QPs are built again (their buffers are sized by the pair count).
+        """
+        self._driven.clear()
+        self._driven_keys.clear()
         prev = self.collision_limit
         self._build_collision_limit()
         self.limits = [self.collision_limit if lim is prev else lim for lim in self.limits]
@@ -1106,9 +1106,6 @@ class DualArmIK:
         self.pair_groups = {
             k: [(a, b) for a, b in ps if not dropped(a, b)] for k, ps in self.pair_groups.items()
         }
-        # (the QP buffers are sized by the pair count)
-        self._driven.clear()
-        self._driven_keys.clear()
         self._rebuild_collision_limit()
         return True
 
