@@ -5,7 +5,7 @@ the faults of a :class:`~harvest_bt.faults.plan.FaultPlan`, acting only through 
 executor's own API:
 
 - ``leaf_slip``: ``delay_s`` into a ``lift`` of the right hand that holds a leaf, the
-  hold is switched off (``holds.detach``), the fingers' grip loosens by
+  hold is switched off (``Executor.let_go``), the fingers' grip loosens by
   :data:`SLIP_LOOSEN_M` (``set_tool``) and the leaf slides out between the pads: its
   geoms stop colliding with the robot (``geom_conaffinity`` 0, the one change made
   to the model) until they are :data:`SLIP_CLEAR_M` clear of every arm geom (at most
@@ -183,10 +183,7 @@ class FaultyExecutor:
         site = f"{live.arm} {live.action}"
         if kind in ("leaf_slip", "truss_slip"):
             name = self.inner.holds.held_name(live.arm)
-            body = self.inner.holds.detach(live.arm)
-            self.inner.contacts.set_ignored(live.arm, [])
-            if body is not None:
-                self.inner.unwatch_body(int(body))
+            body = self.inner.let_go(live.arm)
             if kind == "leaf_slip":
                 grip = _GRIP[live.arm]
                 adr = self.inner.actuator_id(grip)

@@ -382,8 +382,7 @@ def run_lift(ctx: ArmContext, p: Any) -> Action:
                 reach.close()
                 ctx.hold()
                 ctx.ex.stop_arm(ctx.arm)
-                ctx.ex.holds.detach(ctx.arm)
-                ctx.ex.contacts.set_ignored(ctx.arm, [])
+                ctx.ex.let_go(ctx.arm)
                 ctx.set_tool(GRIP_ACTUATOR[ctx.arm], ctx.ex.tool_range(GRIP_ACTUATOR[ctx.arm])[1])
                 return Reason.LEAF_OVERSTRETCHED, "the held leaf was pulled past its hinge range"
             yield
@@ -443,10 +442,7 @@ def run_release(ctx: ArmContext, p: Any) -> Action:
     ex = ctx.ex
     actuator = GRIP_ACTUATOR[ctx.arm]
     width = p.grip_width if p.grip_width is not None else ex.tool_range(actuator)[1]
-    body = ex.holds.detach(ctx.arm)
-    ex.contacts.set_ignored(ctx.arm, [])
-    if body is not None:
-        ex.unwatch_body(body)
+    ex.let_go(ctx.arm)
     if ctx.arm == "left":
         ctx.set_tool(BLADE_ACTUATOR, 0.0)
     return (yield from ctx.open_tool(actuator, width, TOOL_TIMEOUT_S))
@@ -597,9 +593,7 @@ def run_place(ctx: ArmContext, p: Any) -> Action:
     status = yield from ctx.reach_to(above, q0, p.speed, check_orientation=False)
     if status.reason is not Reason.OK and status.position_error_m > 0.05:
         return _reach_failed(status) or (Reason.OK, "")
-    ex.holds.detach(ctx.arm)
-    ex.contacts.set_ignored(ctx.arm, [])
-    ex.unwatch_body(body)
+    ex.let_go(ctx.arm)
     actuator = GRIP_ACTUATOR[ctx.arm]
     ctx.set_tool(actuator, ex.tool_range(actuator)[1])
     if ctx.arm == "left":

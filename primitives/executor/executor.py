@@ -650,7 +650,7 @@ class Executor:
         """
         for e in self.world.truss_welds.get(truss, []):
             self.data.eq_active[e] = 0
-        geoms = np.flatnonzero(self.model.geom_bodyid == truss)
+        geoms = self._body_geoms(truss)
         if self.ik.unwatch_geoms(geoms, arms=None if carrier is None else (carrier,)):
             self._pairs_changed()
 
@@ -659,14 +659,28 @@ class Executor:
 
         See :meth:`DualArmIK.watch_held`: until it is let go (:meth:`unwatch_body`).
         """
-        geoms = np.flatnonzero(self.model.geom_bodyid == body)
-        if self.ik.watch_held(arm, geoms, self.holds.tool_bodies[arm]):
+        if self.ik.watch_held(arm, self._body_geoms(body), self.holds.tool_bodies[arm]):
             self._pairs_changed()
 
     def unwatch_body(self, body: int) -> None:
         """Stop keeping any arm off ``body``'s geoms (a truss let go, or fallen)."""
-        if self.ik.unwatch_geoms(np.flatnonzero(self.model.geom_bodyid == body)):
+        if self.ik.unwatch_geoms(self._body_geoms(body)):
             self._pairs_changed()
+
+    def let_go(self, arm: str) -> int | None:
+        """Switch off ``arm``'s hold; returns the body it held, or None.
+
+        Its contacts count again, and no arm is kept off it any more (:meth:`unwatch_body`).
+        """
+        body = self.holds.detach(arm)
+        self.contacts.set_ignored(arm, [])
+        if body is not None:
+            self.unwatch_body(int(body))
+        return body
+
+    def _body_geoms(self, body: int) -> np.ndarray:
+        """Geom ids of ``body``."""
+        return np.flatnonzero(self.model.geom_bodyid == body)
 
     def watch_cut_target(self, truss: int | None) -> None:
         """Keep the cutter's arm off this truss's fruit (None: off no truss's).
@@ -674,7 +688,7 @@ class Executor:
         See :data:`~primitives.executor.ik.TARGET_FRUIT_ARMS`: from a cut until the
         truss is cut (:meth:`detach_truss` drops its pairs) or the arm is home.
         """
-        geoms = [] if truss is None else np.flatnonzero(self.model.geom_bodyid == truss).tolist()
+        geoms = [] if truss is None else self._body_geoms(truss).tolist()
         if self.ik.watch_target_fruit(geoms):
             self._pairs_changed()
 

@@ -1046,12 +1046,12 @@ class DualArmIK:
             "held_self": list(itertools.product(sorted(held), links)),
             "held_fruit": list(itertools.product(sorted(held), others)),
         }
+        known = {(a, b) for a, b, _ in self.pairs}
         for kind, ps in groups.items():
-            pairs = sorted({(min(a, b), max(a, b)) for a, b in ps})
+            pairs = sorted({(min(a, b), max(a, b)) for a, b in ps} - known)
             self.pair_groups[kind] = sorted(set(self.pair_groups[kind]).union(pairs))
-            known = {(a, b) for a, b, _ in self.pairs}
-            dmin = self.min_distances[kind]
-            self.pairs += [(a, b, dmin) for a, b in pairs if (a, b) not in known]
+            self.pairs += [(a, b, self.min_distances[kind]) for a, b in pairs]
+            known.update(pairs)
         self._carried.update({g: (arm, int(tool_body)) for g in held})
         self._hanging_fruit -= held
         self._rebuild_collision_limit()
