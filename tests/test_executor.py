@@ -459,6 +459,47 @@ def test_grasp_outside_tolerance_is_missed():
     assert f"tolerance {GRASP_TOLERANCE_M * 1000:.0f} mm" in r.detail
 
 
+def _grip_opening(ex, arm="right"):
+    from primitives.executor.arm import GRIP_ACTUATOR
+
+    return ex.ctx[arm].tool_width(GRIP_ACTUATOR[arm])
+
+
+def test_home_closes_an_empty_open_hand_to_its_keyframe_opening_and_never_opens_it():
+    """A grasp that stops on its way in leaves the fingers open 80 mm; home narrows them
+    to the keyframe's 40 mm for the sweep. A hand closed by a missed grasp stays closed."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    assert ex.home_tool_width == {"left": pytest.approx(0.06), "right": pytest.approx(0.04)}
+    r = _run(
+        ex,
+        ex.submit(
+            {
+                "arm": "right",
+                "action": "grasp",
+                "target": [0.85, -0.70, 1.60],
+                "grip_width": 0.005,
+                "timeout_s": 8.0,
+            }
+        ),
+    )
+    assert not r.ok and r.reason in (Reason.UNREACHABLE, Reason.TIMEOUT), r
+    assert _grip_opening(ex) > 0.075  # open for the grasp, never closed
+    assert _run(ex, ex.submit({"arm": "right", "action": "home"})).ok
+    assert _grip_opening(ex) == pytest.approx(0.04, abs=2e-3)
+    # Closed by a grasp on air: home keeps it closed.
+    scene, ex = _default_scene_executor()
+    steps = _example()
+    assert _run(ex, ex.submit(steps["to_plant2"])).ok
+    grasp = dict(steps["pinch_leaf"])
+    grasp["target"] = (np.asarray(grasp["target"]) + [0.0, 0.0, 0.06]).tolist()
+    assert _run(ex, ex.submit(grasp)).reason is Reason.MISSED
+    closed = _grip_opening(ex)
+    assert closed < 0.02
+    assert _run(ex, ex.submit({"arm": "right", "action": "home"})).ok
+    assert _grip_opening(ex) <= closed + 1e-3
+
+
 def test_example_grasp_holds_the_leaf_and_lift_bends_it():
     scene, ex = _default_scene_executor()
     steps = _example()

@@ -218,12 +218,18 @@ def run_home(ctx: ArmContext, p: Any) -> Action:
 
     A tool out in the plant first backs out along its own axis by
     :data:`HOME_BACK_OUT_M` (the way it came in), so that the joint-space sweep home
-    does not drag it through the leaf it just let go.
+    does not drag it through the leaf it just let go. A tool that holds nothing and is
+    open wider than at the keyframe then closes to the keyframe's opening for the
+    sweep (the hand's fingers open 80 mm for a grasp and 40 mm at home: after a grasp
+    that stopped on its way in, a finger open 40 mm off the centre line pressed a
+    hanging fruit at 56 N on the way home, colour moderate seed 11); it never opens
+    wider on the way.
     """
     tcp, _ = ctx.tool_pose()
     if float(tcp[0]) > HOME_BACK_OUT_FROM_X_M:
         back = tcp - HOME_BACK_OUT_M * ctx.tool_axes()[:, 2]
         yield from ctx.reach_to(back, ctx.command_pose()[1], p.speed, check_orientation=False)
+    _narrow_empty_tool(ctx)
     home = ctx.ex.home_q[ctx.arm]
     # The tool's peak speed on the way stays under the transit's share of the cap.
     cap = ctx.ex.speed_profile(ctx.arm, p.speed).cap * TRANSIT_TOOL_SPEED_FRACTION
@@ -241,6 +247,17 @@ def run_home(ctx: ArmContext, p: Any) -> Action:
     if ctx.arm in TARGET_FRUIT_ARMS:
         ctx.ex.watch_cut_target(None)
     return Reason.OK, ""
+
+
+def _narrow_empty_tool(ctx: ArmContext) -> None:
+    """Close an empty tool open wider than at the keyframe to the keyframe's opening."""
+    ex = ctx.ex
+    width = ex.home_tool_width[ctx.arm]
+    if width is None or ex.holds.held[ctx.arm] is not None:
+        return
+    actuator = GRIP_ACTUATOR[ctx.arm]
+    if float(ex.data.ctrl[ex.actuator_id(actuator)]) > width:
+        ctx.set_tool(actuator, width)
 
 
 def _tool_path_peak_rate(ctx: ArmContext, q1: np.ndarray, samples: int = 25) -> float:

@@ -33,7 +33,7 @@ import numpy as np
 
 from primitives.exceptions import HarvestBTError, InvalidCommandFileError, InvalidPrimitiveError
 from primitives.executor.actions import RUNNERS, Action
-from primitives.executor.arm import ArmContext, quat_from_matrix
+from primitives.executor.arm import GRIP_ACTUATOR, ArmContext, quat_from_matrix
 from primitives.executor.compliance import (
     ACCELERATION_PERIODS,
     GOVERNOR_SPEED_M_S,
@@ -188,6 +188,12 @@ class Executor:
         )
         self._speed_limits = _velocity_limits(model)
         self.home_q = {a: home_qpos[self.ik.arms[a].qadr].copy() for a in ARMS}
+        # Each tool's opening at the keyframe (its grip actuator's ``ctrl`` there; None
+        # without a keyframe): ``home`` narrows an empty tool to it (actions.run_home).
+        self.home_tool_width: dict[str, float | None] = {}
+        for a in ARMS:
+            act = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, GRIP_ACTUATOR[a])
+            self.home_tool_width[a] = float(model.key_ctrl[key][act]) if key >= 0 <= act else None
         self.q_cmd = {a: data.qpos[self.ik.arms[a].qadr].copy() for a in ARMS}
         self.v_cmd = {a: np.zeros(6) for a in ARMS}
         self.ctx = {a: ArmContext(self, a) for a in ARMS}

@@ -51,6 +51,10 @@ class Move(PrimitiveBase):
 
 
 class Home(PrimitiveBase):
-    """Return the arm to its home configuration (keyframe ``home``)."""
+    """Return the arm to its home configuration (keyframe ``home``).
+
+    A tool that holds nothing and is open wider than at the keyframe closes to the
+    keyframe's opening on the way (it never opens wider).
+    """
 
     action: Literal["home"] = Field(description="Return the arm to its home configuration.")
