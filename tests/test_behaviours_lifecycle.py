@@ -329,3 +329,27 @@ def test_joint_limit_monitor_names_joints_beyond_their_range():
     assert check() == ["left/elbow", "right/wrist_1"]
     data.qpos[:] = [math.nan, 0.0, 0.0]
     assert check() == ["left/elbow"]
+
+
+@pytest.mark.parametrize(
+    ("outcomes", "status", "homes"),
+    [
+        (["collision"], py_trees.common.Status.SUCCESS, ["home", "home"]),
+        (["ik_stalled", "ik_stalled"], py_trees.common.Status.FAILURE, ["home"] * 3),
+        (["timeout"], py_trees.common.Status.FAILURE, ["home"] * 2),
+    ],
+)
+def test_home_that_stopped_short_is_tried_once_more(outcomes, status, homes):
+    """Fake executor (a node's logic): a ``home`` ending ``collision`` or ``ik_stalled``
+    is sent once more; a second such end, or another reason, fails the node (and the
+    arm is retracted: one more ``home``, ``retract-right``)."""
+    rt, world, ex, per = fake_runtime(
+        [[]], script={"home": outcomes}, root=Home(arm="right"), steps_per_tick=1
+    )
+    for _ in range(200):
+        if rt.tick() != py_trees.common.Status.RUNNING:
+            break
+    assert rt.tree.root.status == status
+    assert [p["action"] for p in ex.submitted] == homes
+    if status == py_trees.common.Status.FAILURE:
+        assert ex.submitted[-1]["id"] == "retract-right"

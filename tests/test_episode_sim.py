@@ -122,8 +122,9 @@ def test_demo_scene_easy_truss_reaches_the_bin_after_a_base_move():
     # the cutter carries the truss back out of the stems (where the swept base path
     # collided) and the base moves (measured: the backhand posture's forearm meets the
     # next plant's truss on the way and the base stops short, the bin still in reach).
-    # The row is harvested from the cutter's side: this truss comes last (of 3).
-    world, res, sent = _run("mixed", 0, max_sim=90.0)
+    # The row is harvested from the cutter's side: this truss comes last (of 3; the row
+    # takes 97 s simulated since home arrives or fails honestly).
+    world, res, sent = _run("mixed", 0, max_sim=120.0)
     rows = {row.id: row for row in res.report.trusses}
     assert rows["plant0/truss0"].outcome == "harvested", rows["plant0/truss0"]
     assert world.truss_state("plant0/truss0") == "binned"

@@ -500,6 +500,38 @@ def test_home_closes_an_empty_open_hand_to_its_keyframe_opening_and_never_opens_
     assert _grip_opening(ex) <= closed + 1e-3
 
 
+def test_home_held_fast_fails_calmly_and_says_how_far_it_stopped():
+    """A hand holding a truss still welded to its stem cannot get home: after its
+    detours (back out, sweep again) ``home`` fails within its timeout, names how far
+    from home the arm stopped, and moves no joint faster than its limit; the truss
+    stays on the stem (nothing teleports, nothing is torn off)."""
+    from primitives.executor.actions import HOME_DETOURS, HOME_TOLERANCE_RAD
+
+    g = truss((-1, 0, -0.15), attach=(0.60, -0.25, 1.05))
+    model, data, g = plant_scene(g, None, stem_xy=(0.60, -0.25))
+    ex = Executor(model, data)
+    top = (g.rachis[0] + [-0.05, 0.0, 0.0]).tolist()
+    move = {"arm": "right", "action": "move", "target": top, "approach": [1.0, 0.0, 0.0]}
+    assert _run(ex, ex.submit(move)).ok
+    ex.holds.attach(
+        "right", model.body("plant0/truss0").id, data.site_xpos[ex.ik.arms["right"].site]
+    )
+    speeds = []
+    r = _run(
+        ex,
+        ex.submit({"arm": "right", "action": "home", "timeout_s": 30.0}),
+        max_steps=4000,
+        check=lambda e: speeds.append(np.max(np.abs(e.v_cmd["right"]))),
+    )
+    assert r.status is Status.FAILED and r.reason in (Reason.IK_STALLED, Reason.COLLISION), r
+    assert r.sim_duration_s < 30.0
+    assert "rad from home" in r.detail and f"{HOME_DETOURS} detours" in r.detail
+    off = np.max(np.abs(data.qpos[ex.ik.arms["right"].qadr] - ex.home_q["right"]))
+    assert off > HOME_TOLERANCE_RAD
+    assert max(speeds) <= 3.14 + 1e-6
+    assert data.eq_active[model.equality("plant0/truss0/peduncle_weld").id]
+
+
 def test_example_grasp_holds_the_leaf_and_lift_bends_it():
     scene, ex = _default_scene_executor()
     steps = _example()

@@ -12,6 +12,11 @@ from harvest_bt.behaviours.errors import SetupError
 from harvest_bt.behaviours.node import HarvestNode
 from harvest_bt.behaviours.primitive_action import PrimitiveAction
 
+#: Further ``home`` tries of a :class:`Home` node whose ``home`` stopped short, and the
+#: reasons that get them.
+HOME_RETRIES = 1
+HOME_RETRY_REASONS = ("collision", "ik_stalled")
+
 
 class Home(PrimitiveAction):
     """Send ``home`` on one arm.
@@ -25,10 +30,29 @@ class Home(PrimitiveAction):
     def __init__(self, name: str | None = None, arm: str = "right", speed: float = 1.0) -> None:
         super().__init__(name or f"Home[{arm}]", arm=arm, owner=f"home-{arm}")
         self.speed = float(speed)
+        self._tries = 0
 
     def plan(self) -> list[dict[str, Any]]:
         """One ``home`` primitive."""
+        self._tries = 0
         return [{"arm": self.arm, "action": "home", "speed": self.speed}]
+
+    def retry(self, primitive: dict[str, Any], result: Any) -> list[dict[str, Any]]:
+        """A ``home`` that stopped short (``collision``, ``ik_stalled``): once more.
+
+        From where the arm stopped a second sweep mostly gets there (colour moderate
+        seed 18: the hand's home stopped 630 mm short next to the leaf it had just let
+        go, and the next home arrived in 3 s).
+        """
+        reason = str(getattr(result, "reason", ""))
+        if (
+            primitive.get("action") != "home"
+            or reason not in HOME_RETRY_REASONS
+            or self._tries >= HOME_RETRIES
+        ):
+            return []
+        self._tries += 1
+        return [dict(primitive)]
 
 
 def home_both(name: str = "Home both", speed: float = 1.0) -> py_trees.behaviour.Behaviour:

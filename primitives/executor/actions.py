@@ -38,6 +38,13 @@ GRASP_TOLERANCE_M: float = 0.010
 HOME_BACK_OUT_M: float = 0.10
 #: ... when the tool is farther out than this world x [m] (in the plants).
 HOME_BACK_OUT_FROM_X_M: float = 0.35
+#: ``home`` arrives when every arm joint is this close to the keyframe [rad].
+HOME_TOLERANCE_RAD: float = 0.01
+#: A joint-space sweep home that stopped short (a collision limit held the arm) backs
+#: the tool out by this world offset [m] (towards the robot, up) and sweeps again, at
+#: most HOME_DETOURS times; still short, ``home`` fails (``collision``, ``ik_stalled``).
+HOME_DETOUR_M = np.array([-0.15, 0.0, 0.05])
+HOME_DETOURS: int = 2
 #: A grasp or cut whose reach ended within its gate's distance goes on to the gate when
 #: the tool is also within this angle of the asked orientation [deg].
 GATE_ORIENTATION_TOLERANCE_DEG: float = 10.0
@@ -231,21 +238,32 @@ def run_home(ctx: ArmContext, p: Any) -> Action:
         yield from ctx.reach_to(back, ctx.command_pose()[1], p.speed, check_orientation=False)
     _narrow_empty_tool(ctx)
     home = ctx.ex.home_q[ctx.arm]
+
+    def off_home() -> float:
+        return float(np.max(np.abs(ctx.ex.data.qpos[ctx.index.qadr] - home)))
+
     # The tool's peak speed on the way stays under the transit's share of the cap.
     cap = ctx.ex.speed_profile(ctx.arm, p.speed).cap * TRANSIT_TOOL_SPEED_FRACTION
-    rate = _tool_path_peak_rate(ctx, home)
-    yield from ctx.move_joints(home, p.speed, min_duration=MIN_JERK_PEAK * rate / cap)
-    err = float(np.max(np.abs(ctx.ex.data.qpos[ctx.index.qadr] - ctx.ex.home_q[ctx.arm])))
-    if err > 0.01:
-        yield from ctx.wait(
-            0.5,
-            until=lambda: (
-                float(np.max(np.abs(ctx.ex.data.qpos[ctx.index.qadr] - ctx.ex.home_q[ctx.arm])))
-                < 0.01
-            ),
-        )
+    for detour in range(HOME_DETOURS + 1):
+        rate = _tool_path_peak_rate(ctx, home)
+        yield from ctx.move_joints(home, p.speed, min_duration=MIN_JERK_PEAK * rate / cap)
+        if off_home() > HOME_TOLERANCE_RAD:
+            yield from ctx.wait(0.5, until=lambda: off_home() < HOME_TOLERANCE_RAD)
+        if off_home() <= HOME_TOLERANCE_RAD or detour == HOME_DETOURS:
+            break
+        # The sweep stuck (a collision limit held the arm: a hanging truss in the
+        # way): back the tool out towards the robot and up, then sweep again from there.
+        tcp, quat = ctx.command_pose()
+        yield from ctx.reach_to(tcp + HOME_DETOUR_M, quat, p.speed, check_orientation=False)
     if ctx.arm in TARGET_FRUIT_ARMS:
         ctx.ex.watch_cut_target(None)
+    err = off_home()
+    if err > HOME_TOLERANCE_RAD:
+        reason = Reason.COLLISION if ctx.ex.arm_blocked(ctx.arm) else Reason.IK_STALLED
+        return reason, (
+            f"the arm stopped {err:.2f} rad from home (tolerance {HOME_TOLERANCE_RAD} rad) "
+            f"after {HOME_DETOURS} detours"
+        )
     return Reason.OK, ""
 
 
