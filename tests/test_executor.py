@@ -459,6 +459,79 @@ def test_grasp_outside_tolerance_is_missed():
     assert f"tolerance {GRASP_TOLERANCE_M * 1000:.0f} mm" in r.detail
 
 
+def _grip_opening(ex, arm="right"):
+    from primitives.executor.arm import GRIP_ACTUATOR
+
+    return ex.ctx[arm].tool_width(GRIP_ACTUATOR[arm])
+
+
+def test_home_closes_an_empty_open_hand_to_its_keyframe_opening_and_never_opens_it():
+    """A grasp that stops on its way in leaves the fingers open 80 mm; home narrows them
+    to the keyframe's 40 mm for the sweep. A hand closed by a missed grasp stays closed."""
+    model, data = robot_only()
+    ex = Executor(model, data)
+    assert ex.home_tool_width == {"left": pytest.approx(0.06), "right": pytest.approx(0.04)}
+    r = _run(
+        ex,
+        ex.submit(
+            {
+                "arm": "right",
+                "action": "grasp",
+                "target": [0.85, -0.70, 1.60],
+                "grip_width": 0.005,
+                "timeout_s": 8.0,
+            }
+        ),
+    )
+    assert not r.ok and r.reason in (Reason.UNREACHABLE, Reason.TIMEOUT), r
+    assert _grip_opening(ex) > 0.075  # open for the grasp, never closed
+    assert _run(ex, ex.submit({"arm": "right", "action": "home"})).ok
+    assert _grip_opening(ex) == pytest.approx(0.04, abs=2e-3)
+    # Closed by a grasp on air: home keeps it closed.
+    scene, ex = _default_scene_executor()
+    steps = _example()
+    assert _run(ex, ex.submit(steps["to_plant2"])).ok
+    grasp = dict(steps["pinch_leaf"])
+    grasp["target"] = (np.asarray(grasp["target"]) + [0.0, 0.0, 0.06]).tolist()
+    assert _run(ex, ex.submit(grasp)).reason is Reason.MISSED
+    closed = _grip_opening(ex)
+    assert closed < 0.02
+    assert _run(ex, ex.submit({"arm": "right", "action": "home"})).ok
+    assert _grip_opening(ex) <= closed + 1e-3
+
+
+def test_home_held_fast_fails_calmly_and_says_how_far_it_stopped():
+    """A hand holding a truss still welded to its stem cannot get home: after its
+    detours (back out, sweep again) ``home`` fails within its timeout, names how far
+    from home the arm stopped, and moves no joint faster than its limit; the truss
+    stays on the stem (nothing teleports, nothing is torn off)."""
+    from primitives.executor.actions import HOME_DETOURS, HOME_TOLERANCE_RAD
+
+    g = truss((-1, 0, -0.15), attach=(0.60, -0.25, 1.05))
+    model, data, g = plant_scene(g, None, stem_xy=(0.60, -0.25))
+    ex = Executor(model, data)
+    top = (g.rachis[0] + [-0.05, 0.0, 0.0]).tolist()
+    move = {"arm": "right", "action": "move", "target": top, "approach": [1.0, 0.0, 0.0]}
+    assert _run(ex, ex.submit(move)).ok
+    ex.holds.attach(
+        "right", model.body("plant0/truss0").id, data.site_xpos[ex.ik.arms["right"].site]
+    )
+    speeds = []
+    r = _run(
+        ex,
+        ex.submit({"arm": "right", "action": "home", "timeout_s": 30.0}),
+        max_steps=4000,
+        check=lambda e: speeds.append(np.max(np.abs(e.v_cmd["right"]))),
+    )
+    assert r.status is Status.FAILED and r.reason in (Reason.IK_STALLED, Reason.COLLISION), r
+    assert r.sim_duration_s < 30.0
+    assert "rad from home" in r.detail and f"{HOME_DETOURS} detours" in r.detail
+    off = np.max(np.abs(data.qpos[ex.ik.arms["right"].qadr] - ex.home_q["right"]))
+    assert off > HOME_TOLERANCE_RAD
+    assert max(speeds) <= 3.14 + 1e-6
+    assert data.eq_active[model.equality("plant0/truss0/peduncle_weld").id]
+
+
 def test_example_grasp_holds_the_leaf_and_lift_bends_it():
     scene, ex = _default_scene_executor()
     steps = _example()
