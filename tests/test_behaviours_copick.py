@@ -434,6 +434,21 @@ def test_blobs_closer_than_the_side_band_are_ordered_without_the_side():
     assert orders[0] == orders[1] and orders[0][0] != "truss2", orders
 
 
+def test_trusses_of_neighbouring_plants_8_cm_apart_are_all_harvested():
+    # Trusses of neighbouring plants hang within 10 cm of each other in rows. A truss
+    # seen near one harvested is another truss (the harvested one is in the bin): before,
+    # any truss within 10 cm of one dealt with was taken for it and never tried.
+    from harvest_bt.behaviours.select_target import HARVESTED_SAME_TRUSS_M, SAME_TRUSS_M
+
+    dy = 0.08
+    assert HARVESTED_SAME_TRUSS_M < dy < SAME_TRUSS_M
+    rt, world, ex, per = fake_runtime([[], [], []], dy=dy)
+    assert rt.run(max_sim_time=120)
+    outs = blackboard.read("outcomes")
+    assert sorted(v.outcome for v in outs.values()) == ["harvested"] * 3, outs
+    assert all(t.state != "hanging" for t in world.trusses)
+
+
 def test_base_moves_to_next_working_position_when_none_left_in_reach():
     rt, world, ex, per = fake_runtime([[], [], [], []], working_positions=[0.0, 0.5])
     # trusses at y = -0.15, 0.0, 0.15, 0.30; 0.30 is out of reach from rail 0 (left/right

@@ -27,8 +27,15 @@ from py_trees import common
 from harvest_bt.behaviours.perceiving import PerceivingNode
 from primitives.exceptions import HarvestBTError
 
-#: Trusses closer than this to one dealt with are the same truss [m].
+#: Trusses closer than this to one dealt with (failed, skipped, dropped) are the same
+#: truss [m].
 SAME_TRUSS_M = 0.10
+#: ... and this close to one harvested [m]: a harvested truss is in the bin, so a truss
+#: seen near where it hung is another one, unless it is the same detection within the
+#: perceiver's scatter between views (3-4 cm measured). In rows, trusses of neighbouring
+#: plants hang within 10 cm of each other (mixed seed 9: plant 1's truss 8.6 cm from
+#: where plant 0's was harvested was taken for it and never tried).
+HARVESTED_SAME_TRUSS_M = 0.03
 #: Weight of a truss's lag behind the truss farthest towards the cutter's side, along
 #: the row, in the cost [1/m] (beyond :data:`SIDE_BAND_M`): the trusses on that side
 #: come first. The cutter's forearm reaches across its own side to a cut: on the
@@ -91,7 +98,12 @@ class SelectTarget(PerceivingNode):
         return True
 
     def _handled(self, position: tuple[float, float, float]) -> bool:
-        return any(math.dist(position, p) < SAME_TRUSS_M for p in self.bb.handled)
+        """Whether a truss seen at ``position`` is one dealt with already."""
+        for record in self.bb.outcomes.values():
+            radius = HARVESTED_SAME_TRUSS_M if record.outcome == "harvested" else SAME_TRUSS_M
+            if math.dist(position, record.position) < radius:
+                return True
+        return False
 
     def update(self) -> common.Status:
         """Choose the cheapest reachable truss not yet dealt with."""
