@@ -31,6 +31,12 @@ APPROACHES = ("normal", "candidates", "templates")
 
 #: A perceived truss within this distance of a true one is that truss [m].
 MATCH_DISTANCE_M = 0.12
+#: ... or, for a true truss left unmatched, one whose last cut point sent lies within
+#: this of the true cut point [m]: a truss at the image's edge can be placed 25 cm off
+#: and still be cut at (near) its own peduncle (mixed seed 9: plant 2's hard truss, seen
+#: at x = 0.25 m, was cut at 2-7 cm from its cut point seven times, failed and scored
+#: "not detected"). Cut points of neighbouring plants lie about 0.2 m apart.
+MATCH_CUT_DISTANCE_M = 0.06
 
 
 @dataclass(frozen=True)
@@ -132,21 +138,40 @@ class EpisodeResult:
 
 
 def _match(outcomes: dict[str, Any], truth: list[GroundTruss]) -> dict[str, tuple[str, Any]]:
-    """Pair tree outcomes with true trusses by nearest position (greedy, unique)."""
+    """Pair tree outcomes with true trusses by nearest position (greedy, unique).
+
+    A second pass pairs the true trusses left over with the outcomes left over whose
+    cut point sent lies within :data:`MATCH_CUT_DISTANCE_M` of the true cut point; the
+    first pass's pairs stand.
+    """
     pairs = []
     for key, out in outcomes.items():
         for t in truth:
             d = math.dist(out.position, t.position)
             if d <= MATCH_DISTANCE_M:
                 pairs.append((d, key, t.id))
-    pairs.sort()
     used_keys: set[str] = set()
     matched: dict[str, tuple[str, Any]] = {}
-    for _, key, tid in pairs:
-        if key in used_keys or tid in matched:
+
+    def take(candidates: list[tuple[float, str, str]]) -> None:
+        for _, key, tid in sorted(candidates):
+            if key in used_keys or tid in matched:
+                continue
+            used_keys.add(key)
+            matched[tid] = (key, outcomes[key])
+
+    take(pairs)
+    by_cut = []
+    for key, out in outcomes.items():
+        est = getattr(out, "cut_point_estimated", None)
+        if key in used_keys or est is None:
             continue
-        used_keys.add(key)
-        matched[tid] = (key, outcomes[key])
+        for t in truth:
+            if t.id not in matched:
+                d = math.dist(est, t.cut_point)
+                if d <= MATCH_CUT_DISTANCE_M:
+                    by_cut.append((d, key, t.id))
+    take(by_cut)
     return matched
 
 

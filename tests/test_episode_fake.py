@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import jsonschema
@@ -151,3 +152,42 @@ def test_report_schema_file_in_sync():
         "schemas/report.schema.json is stale: run `harvest-bt schema --out schemas/`"
     )
     jsonschema.Draft202012Validator.check_schema(json.loads(fresh))
+
+
+def test_a_truss_placed_far_off_but_cut_near_its_peduncle_is_scored_as_tried():
+    # Unit test of the report's matching (plain records, no simulator). Mixed seed 9:
+    # a truss at the image's edge was placed 25 cm off, cut near its own peduncle,
+    # failed, and the report said "not detected". A second pass by cut point pairs the
+    # true trusses left over; the first pass (by position) stands.
+    from types import SimpleNamespace
+
+    from harvest_bt.episode import MATCH_CUT_DISTANCE_M, MATCH_DISTANCE_M, _match
+
+    truth = [
+        SimpleNamespace(
+            id="plant0/truss0", position=(0.50, -0.17, 1.25), cut_point=(0.51, -0.17, 1.32)
+        ),
+        SimpleNamespace(
+            id="plant2/truss0", position=(0.50, 0.21, 1.27), cut_point=(0.50, 0.215, 1.35)
+        ),
+    ]
+    far = (0.25, 0.27, 1.15)
+    assert math.dist(far, truth[1].position) > MATCH_DISTANCE_M
+    outcomes = {
+        "truss2": SimpleNamespace(
+            position=(0.47, -0.13, 1.23), cut_point_estimated=(0.51, -0.17, 1.32)
+        ),
+        "truss0": SimpleNamespace(position=far, cut_point_estimated=(0.505, 0.21, 1.30)),
+        "truss9": SimpleNamespace(position=(0.9, 0.9, 0.9), cut_point_estimated=None),
+    }
+    assert (
+        math.dist(outcomes["truss0"].cut_point_estimated, truth[1].cut_point) < MATCH_CUT_DISTANCE_M
+    )
+    matched = _match(outcomes, truth)
+    assert {tid: key for tid, (key, _) in matched.items()} == {
+        "plant0/truss0": "truss2",
+        "plant2/truss0": "truss0",
+    }
+    # without a cut point sent, a far detection stays unmatched
+    outcomes["truss0"].cut_point_estimated = None
+    assert "plant2/truss0" not in _match(outcomes, truth)
