@@ -15,6 +15,10 @@ and their targets (issue 4):
 The bare loop (physics only, and one mink ``solve_ik`` + physics) is printed as the
 reference the executor's overhead is measured against. Wall-clock figures depend on
 what else runs on the machine; the per-CPU-second figure of the same run does less.
+``--interleaved N`` runs only N rounds of physics alone, the issue's bare
+``mink.solve_ik`` + physics loop (with and without the collision limit) and the
+executor's reach, one after the other, so the executor is read against the reference
+loops in the same phase of the machine (whose speed drifts 2x within the hour).
 ``--profile`` splits the CPU time of one dual-arm control step by part (physics, IK
 collision rows, frame tasks, QP, commands, observation, actions, polls): 40x real time
 allows 250 us per 10 ms step. Physics took ~135-180 us of it on the robot scene until
@@ -33,6 +37,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import mink
 import mujoco
 import numpy as np
 
@@ -431,6 +436,75 @@ def bare_loop(steps: int) -> dict[str, float]:
     return {"physics": physics, "mink": mink_loop, "fast": fast_loop}
 
 
+def interleaved(rounds: int) -> list[dict[str, float]]:
+    """Real-time factors of the reference loops and the executor, round by round.
+
+    Each round runs, one after the other (so they see the same phase of the machine):
+    physics alone; the issue's bare IK + physics loop (``mink.solve_ik`` with the two
+    frame tasks and the posture task, the configuration and velocity limits, daqp, the
+    passive dofs frozen, both tool targets 1 cm up, 600 periods); the same with the
+    collision limit (:meth:`DualArmIK.solve_reference`); then two of the executor's
+    dual-arm reach and home. The machine's own speed drifts by 2x within the hour
+    (README): the executor's figure is read against the reference loops of its round.
+    """
+    model, data, ex = _scene_executor("robot")
+    dual_reach_and_home(ex, DUAL_TARGETS)  # warm
+
+    def reference(kind: str, steps: int = 600) -> float:
+        m, d = robot_only()
+        e = Executor(m, d)
+        ik = e.ik
+        targets = {
+            a: (
+                d.site_xpos[ik.arms[a].site] + [0.0, 0.0, 0.01],
+                quat_from_matrix(d.site_xmat[ik.arms[a].site].reshape(3, 3)),
+            )
+            for a in ("left", "right")
+        }
+        tasks: list = [ik.posture_task]
+        for a, (pos, quat) in targets.items():
+            task = ik.frame_tasks[a]
+            task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3(quat), pos))
+            tasks.append(task)
+        limits = [lim for lim in ik.limits if lim is not ik.collision_limit]
+        frozen = [ik._freezer(frozenset(targets))]
+        cfg = ik.configuration
+        t = time.perf_counter()
+        for _ in range(steps):
+            if kind == "mink":
+                cfg.data.qpos[:] = d.qpos
+                mujoco.mj_kinematics(m, cfg.data)
+                mujoco.mj_comPos(m, cfg.data)
+                mink.solve_ik(
+                    cfg,
+                    tasks,
+                    e.control_dt,
+                    "daqp",
+                    damping=1e-3,
+                    limits=limits,
+                    constraints=frozen,
+                )
+            elif kind == "mink_collision":
+                ik.solve_reference(d.qpos, targets)
+            mujoco.mj_step(m, d, nstep=e.n_substeps)
+        return steps * e.control_dt / (time.perf_counter() - t)
+
+    out = []
+    for _ in range(rounds):
+        row = {
+            "physics": reference("physics", 1500),
+            "mink": reference("mink"),
+            "mink_collision": reference("mink_collision"),
+        }
+        s0, t = ex.sim_time, time.perf_counter()
+        for _ in range(2):
+            dual_reach_and_home(ex, DUAL_TARGETS)
+        row["executor"] = (ex.sim_time - s0) / (time.perf_counter() - t)
+        row["load"] = os.getloadavg()[0]
+        out.append(row)
+    return out
+
+
 def idle_hold(sim_s: float) -> dict[str, float]:
     """Per-step time [ms] in the first and last tenth of an idle hold on the default scene."""
     sc = default_scene(0)
@@ -458,7 +532,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--profile", action="store_true", help="also split the CPU time of a control step by part"
     )
+    parser.add_argument(
+        "--interleaved",
+        type=int,
+        default=0,
+        metavar="N",
+        help="only N interleaved rounds of the reference loops and the executor's reach",
+    )
     args = parser.parse_args(argv)
+    if args.interleaved:
+        print("| round | physics | mink.solve_ik | + collision limit | executor | load |")
+        print("|---|---|---|---|---|---|")
+        for k, r in enumerate(interleaved(args.interleaved)):
+            print(
+                f"| {k} | {r['physics']:.1f}x | {r['mink']:.1f}x | {r['mink_collision']:.1f}x "
+                f"| **{r['executor']:.1f}x** | {r['load']:.1f} |"
+            )
+        return 0
     n = 30 if args.quick else 200
     rows: list[tuple[str, str, str, str]] = []
 
