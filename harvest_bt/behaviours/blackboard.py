@@ -19,8 +19,6 @@ key                       meaning
 ``cut_point_estimated``   the cut point sent to the cutter [m], or None
 ``failure``               why the current target failed: ``{node, outcome, reason}`` or None
 ``outcomes``              truss id -> :class:`TrussOutcome` for every truss dealt with
-``handled``               world positions [m] of trusses dealt with (perceiver ids are not
-                          stable across frames; positions are)
 ``rail_position``         the base's rail position [m]
 ``work_rail``             the working position the base works from [m] (it leaves it for
                           a truss or the bin and comes back)
@@ -56,7 +54,6 @@ DEFAULTS: dict[str, Any] = {
     "cut_point_estimated": None,
     "failure": None,
     "outcomes": {},
-    "handled": [],
     "rail_position": 0.0,
     "work_rail": 0.0,
     "working_positions": [0.0],

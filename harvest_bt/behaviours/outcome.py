@@ -11,7 +11,7 @@ from harvest_bt.behaviours.node import HarvestNode
 
 
 def record_outcome(bb: Any, now: float, outcome: str, reason: str) -> TrussOutcome | None:
-    """Store the current target's outcome in ``outcomes`` and mark it handled.
+    """Store the current target's outcome in ``outcomes`` (it is then dealt with).
 
     Args:
         bb: A ``/harvest`` blackboard client.
@@ -45,7 +45,6 @@ def record_outcome(bb: Any, now: float, outcome: str, reason: str) -> TrussOutco
         n += 1
     outcomes[key] = record
     bb.outcomes = outcomes
-    bb.handled = [*bb.handled, record.position]
     bb.target = None
     return record
 

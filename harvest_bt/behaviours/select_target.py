@@ -124,8 +124,8 @@ class SelectTarget(PerceivingNode):
             self.bb.targets = []
             self.feedback_message = f"no reachable truss left at rail {rail:+.2f} m"
             return common.Status.FAILURE
-        handled = list(self.bb.handled)
-        origin = handled[-1] if handled else (0.5, rail, 1.15)
+        done = list(self.bb.outcomes.values())  # in the order they were dealt with
+        origin = done[-1].position if done else (0.5, rail, 1.15)
         side = self.cutter_side() if self.side_weight else 0.0
         front = max(side * (float(t.position[1]) - rail) for t in candidates)
         scored = []
