@@ -1,8 +1,8 @@
 """The IK keeps the arms off the fruit of hanging trusses (a truss welded to its stem
-crushes under a leaning arm): the hand's arm off every truss, the cutter's arm off the
-truss it cuts; which pairs it watches, that a cut truss's fruit leave the list, that the
-hand sent into a truss stops at its fruit instead of pressing it, and a colour episode
-whose cut no longer leans on its truss.
+crushes under a leaning arm): the hand's arm off every truss, the cutter's wrist and tool
+off every truss and its whole arm off the truss it cuts; which pairs it watches, that a
+cut truss's fruit leave the list, that the hand sent into a truss stops at its fruit
+instead of pressing it, and a colour episode whose cut no longer leans on its truss.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from harvest_bt.scene import generate
 from primitives.executor import Executor
 from primitives.executor.ik import (
     FRUIT_CLEAR_ARMS,
+    FRUIT_CLEAR_WRIST_ARMS,
     FRUIT_CLEARANCE_M,
     TARGET_FRUIT_ARMS,
     fruit_geoms,
@@ -38,13 +39,22 @@ def test_the_hand_arm_is_watched_against_every_fruit(scene):
     names = [model.geom(g).name for g in fruit]
     assert all(n.split("/")[-1].startswith("fruit") or n.endswith("/rachis") for n in names)
     assert any(n.endswith("/rachis") for n in names)
-    assert FRUIT_CLEAR_ARMS == ("right",)
+    assert FRUIT_CLEAR_ARMS == ("right",) and FRUIT_CLEAR_WRIST_ARMS == ("left",)
     pairs = set(ex.ik.pair_groups["arm_fruit"])
+    wrist_parts = {"wrist_1_link", "wrist_2_link", "cutter", "claw_a_link", "claw_b_link"}
+    seen = set()
     for arm in ("left", "right"):
         for g in ex.ik.arms[arm].geoms:
-            watched = arm in FRUIT_CLEAR_ARMS
+            part = _part(model, g)
+            # the cutter's arm: its wrist and tool only (housing, blades, claws), not
+            # its upper arm and forearm
+            in_wrist = not part.startswith(("shoulder", "upper_arm", "forearm", "mount"))
+            watched = arm in FRUIT_CLEAR_ARMS or in_wrist
+            if arm == "left" and watched:
+                seen.add(part)
             for f in fruit:
-                assert ((min(g, f), max(g, f)) in pairs) == watched, (arm, _part(model, g))
+                assert ((min(g, f), max(g, f)) in pairs) == watched, (arm, part)
+    assert wrist_parts <= seen, seen
     assert ex.ik.min_distances["arm_fruit"] == FRUIT_CLEARANCE_M > 0
 
 
@@ -155,8 +165,9 @@ def test_a_carried_truss_stays_watched_against_the_hand_and_its_own_arm():
     neighbour = {int(g) for g in np.flatnonzero(model.geom_bodyid == other)} & fruit
     left = set(ex.ik.arms["left"].geoms)
     right = set(ex.ik.arms["right"].geoms)
-    hand_pairs = {p for p in ex.ik.pair_groups["arm_fruit"] if own & set(p)}
-    assert hand_pairs and all(set(p) & right for p in hand_pairs)
+    hand_pairs = {p for p in ex.ik.pair_groups["arm_fruit"] if own & set(p) and right & set(p)}
+    wrist_pairs = {p for p in ex.ik.pair_groups["arm_fruit"] if own & set(p) and left & set(p)}
+    assert hand_pairs and wrist_pairs  # the cutter's wrist and tool: off every truss
     ex.watch_cut_target(target)
     ex.detach_truss(target, carrier="left")
     kept = {(a, b) for a, b, _ in ex.ik.pairs}

@@ -257,6 +257,16 @@ FRUIT_CLEARANCE_M: float = 0.002
 #: must pass a sibling's fruit on a two-truss plant and the default scene's cuts stop
 #: short (integration notes 20).
 FRUIT_CLEAR_ARMS: tuple[str, ...] = ("right",)
+#: Arms whose wrist and tool (the bodies under :data:`WRIST_ROOT`: the wrist links, the
+#: housing, blades and claws) are kept off every truss too, neighbours included
+#: (``arm_fruit`` pairs), though not their upper arm and forearm. In rows of 3 plants the
+#: cutter's wrist links and housing pressed the next plant's truss at 150-850 N while it
+#: cut and went home; so kept: rows (mixed seeds 0-23) 28 -> 30 of 72 trusses harvested
+#: with no fruit crushed, the summed truss fruit force 11020 -> 7676 N; one-plant
+#: episodes identical (integration notes 22).
+FRUIT_CLEAR_WRIST_ARMS: tuple[str, ...] = ("left",)
+#: The arm link (without arm prefix) whose subtree is an arm's "wrist and tool".
+WRIST_ROOT: tuple[str, ...] = ("wrist_1_link",)
 #: The arms kept off the fruit of the truss they work on only (``arm_target_fruit``
 #: pairs, see :meth:`DualArmIK.watch_target_fruit`): the cutter's, from a cut until that
 #: truss is cut or the arm is home again. Its links, housing and claws then stay off
@@ -382,12 +392,19 @@ def collision_pairs(
         for a in ARMS
     }
     fruit = fruit_geoms(model)
+    wrist = {
+        a: tuple(
+            g for g in arms[a].geoms if _is_under(model, int(model.geom_bodyid[g]), WRIST_ROOT, a)
+        )
+        for a in ARMS
+    }
     groups = {
         "arm_target_fruit": itertools.chain(
             *(itertools.product(arms[a].geoms, fruit) for a in TARGET_FRUIT_ARMS)
         ),
         "arm_fruit": itertools.chain(
-            *(itertools.product(arms[a].geoms, fruit) for a in FRUIT_CLEAR_ARMS)
+            *(itertools.product(arms[a].geoms, fruit) for a in FRUIT_CLEAR_ARMS),
+            *(itertools.product(wrist[a], fruit) for a in FRUIT_CLEAR_WRIST_ARMS),
         ),
         "arm_arm": itertools.product(arms["left"].geoms, arms["right"].geoms),
         "arm_body": itertools.chain(*(itertools.product(watched_body[a], body) for a in ARMS)),
