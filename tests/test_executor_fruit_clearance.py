@@ -1,8 +1,9 @@
 """The IK keeps the arms off the fruit of hanging trusses (a truss welded to its stem
-crushes under a leaning arm): the hand's arm off every truss, the cutter's wrist and tool
-off every truss and its whole arm off the truss it cuts; which pairs it watches, that a
-cut truss's fruit leave the list, that the hand sent into a truss stops at its fruit
-instead of pressing it, and a colour episode whose cut no longer leans on its truss.
+crushes under a leaning arm): the hand's arm off every truss, the cutter's arm off the
+truss it cuts and its wrist and tool off the other plants' trusses; which pairs it
+watches, that a cut truss's fruit leave the list, that the hand sent into a truss stops
+at its fruit instead of pressing it, and a colour episode whose cut no longer leans on
+its truss.
 """
 
 from __future__ import annotations
@@ -39,22 +40,13 @@ def test_the_hand_arm_is_watched_against_every_fruit(scene):
     names = [model.geom(g).name for g in fruit]
     assert all(n.split("/")[-1].startswith("fruit") or n.endswith("/rachis") for n in names)
     assert any(n.endswith("/rachis") for n in names)
-    assert FRUIT_CLEAR_ARMS == ("right",) and FRUIT_CLEAR_WRIST_ARMS == ("left",)
+    assert FRUIT_CLEAR_ARMS == ("right",)
     pairs = set(ex.ik.pair_groups["arm_fruit"])
-    wrist_parts = {"wrist_1_link", "wrist_2_link", "cutter", "claw_a_link", "claw_b_link"}
-    seen = set()
     for arm in ("left", "right"):
         for g in ex.ik.arms[arm].geoms:
-            part = _part(model, g)
-            # the cutter's arm: its wrist and tool only (housing, blades, claws), not
-            # its upper arm and forearm
-            in_wrist = not part.startswith(("shoulder", "upper_arm", "forearm", "mount"))
-            watched = arm in FRUIT_CLEAR_ARMS or in_wrist
-            if arm == "left" and watched:
-                seen.add(part)
+            watched = arm in FRUIT_CLEAR_ARMS
             for f in fruit:
-                assert ((min(g, f), max(g, f)) in pairs) == watched, (arm, part)
-    assert wrist_parts <= seen, seen
+                assert ((min(g, f), max(g, f)) in pairs) == watched, (arm, _part(model, g))
     assert ex.ik.min_distances["arm_fruit"] == FRUIT_CLEARANCE_M > 0
 
 
@@ -122,17 +114,74 @@ def test_the_cutter_arm_is_watched_against_its_target_truss_only():
     assert {p[:2] for p in ex.arm_pairs["left"]} >= pairs
     neighbour = {int(g) for g in np.flatnonzero(model.geom_bodyid == other)}
     assert not [p for p in pairs if neighbour & set(p)]
-    # Home again (or another target): the pairs go.
+    # Home again (or another target): the pairs go; its wrist and tool stay watched.
     ex.watch_cut_target(None)
     assert ex.ik.pair_groups["arm_target_fruit"] == []
-    cutter = _cutter_watched(model, ex)
-    assert not [p for p in ex.ik.pairs if own & {p[0], p[1]} and set(p) & cutter]
+    upper = {g for g in _cutter_watched(model, ex) if not _in_wrist(model, g)}
+    assert not [p for p in ex.ik.pairs if own & {p[0], p[1]} and set(p) & upper]
     # The truss cut: its fruit are no candidates any more.
     ex.watch_cut_target(target)
     ex.detach_truss(target)
     assert ex.ik.pair_groups["arm_target_fruit"] == []
     ex.watch_cut_target(target)
     assert ex.ik.pair_groups["arm_target_fruit"] == []
+
+
+def _in_wrist(model, g: int) -> bool:
+    """Whether geom ``g`` is on an arm's wrist or tool (wrist links, housing, claws...)."""
+    return not _part(model, g).startswith(("mount", "shoulder", "upper_arm", "forearm"))
+
+
+def test_the_cutter_wrist_keeps_off_the_other_plants_trusses():
+    """The cutter's wrist and tool (not its upper arm and forearm) are watched against
+    every truss's fruit; while it cuts, the trusses of the plant it cuts on are spared
+    (its wrist passes a sibling's fruit on the way to a lower truss's peduncle), the
+    other plants' stay watched, and all come back when it is home."""
+    from harvest_bt.scene import default_scene
+
+    scene = default_scene(0)
+    model = scene.model
+    ex = Executor(model, scene.make_data())
+    assert FRUIT_CLEAR_WRIST_ARMS == ("left",)
+    fruit = set(fruit_geoms(model))
+    left = [int(g) for g in ex.ik.arms["left"].geoms]
+    wrist = {g for g in left if _in_wrist(model, g)}
+    assert {_part(model, g) for g in wrist} >= {
+        "wrist_1_link",
+        "wrist_2_link",
+        "cutter",
+        "claw_a_link",
+        "claw_b_link",
+    }
+    everything = {(min(g, f), max(g, f)) for g in wrist for f in fruit}
+    assert set(ex.ik.pair_groups["wrist_fruit"]) == everything
+    assert ex.ik.min_distances["wrist_fruit"] == FRUIT_CLEARANCE_M
+    truss = {t.id: model.body(t.id).id for t in scene.manifest.trusses}
+    target = truss["plant2/truss1"]
+    plant = {b for n, b in truss.items() if n.startswith("plant2/")}
+    assert len(plant) == 2  # a sibling on the target's plant
+
+    def geoms(bodies):
+        return {int(g) for g in np.flatnonzero(np.isin(model.geom_bodyid, list(bodies)))}
+
+    spared, others = geoms(plant) & fruit, geoms(set(truss.values()) - plant) & fruit
+    ex.watch_cut_target(target)
+    watched = set(ex.ik.pair_groups["wrist_fruit"])
+    assert not [p for p in watched if spared & set(p)]
+    assert watched == {p for p in everything if others & set(p)}
+    limit_pairs = {tuple(q) for q in ex.ik.collision_limit._pairs.tolist()}
+    assert watched <= limit_pairs
+    # the target's own fruit: kept off by the whole arm's target pairs
+    own = geoms({target}) & fruit
+    assert {(min(g, f), max(g, f)) for g in left for f in own} <= limit_pairs
+    ex.watch_cut_target(None)
+    assert set(ex.ik.pair_groups["wrist_fruit"]) == everything
+    assert everything <= {(a, b) for a, b, _ in ex.ik.pairs}
+    # A cut truss's fruit leave the wrist's pairs for good.
+    ex.detach_truss(target, carrier="left")
+    ex.watch_cut_target(truss["plant0/truss0"])
+    ex.watch_cut_target(None)
+    assert not [p for p in ex.ik.pair_groups["wrist_fruit"] if own & set(p)]
 
 
 def test_a_colour_episode_harvests_without_leaning_on_the_truss():
@@ -165,9 +214,8 @@ def test_a_carried_truss_stays_watched_against_the_hand_and_its_own_arm():
     neighbour = {int(g) for g in np.flatnonzero(model.geom_bodyid == other)} & fruit
     left = set(ex.ik.arms["left"].geoms)
     right = set(ex.ik.arms["right"].geoms)
-    hand_pairs = {p for p in ex.ik.pair_groups["arm_fruit"] if own & set(p) and right & set(p)}
-    wrist_pairs = {p for p in ex.ik.pair_groups["arm_fruit"] if own & set(p) and left & set(p)}
-    assert hand_pairs and wrist_pairs  # the cutter's wrist and tool: off every truss
+    hand_pairs = {p for p in ex.ik.pair_groups["arm_fruit"] if own & set(p)}
+    assert hand_pairs and all(set(p) & right for p in hand_pairs)
     ex.watch_cut_target(target)
     ex.detach_truss(target, carrier="left")
     kept = {(a, b) for a, b, _ in ex.ik.pairs}

@@ -692,10 +692,17 @@ class Executor:
         """Keep the cutter's arm off this truss's fruit (None: off no truss's).
 
         See :data:`~primitives.executor.ik.TARGET_FRUIT_ARMS`: from a cut until the
-        truss is cut (:meth:`detach_truss` drops its pairs) or the arm is home.
+        truss is cut (:meth:`detach_truss` drops its pairs) or the arm is home. Until
+        then its wrist and tool may pass the fruit of the other trusses on that plant
+        (:data:`~primitives.executor.ik.FRUIT_CLEAR_WRIST_ARMS`), not the other plants'.
         """
-        geoms = [] if truss is None else self._body_geoms(truss).tolist()
-        if self.ik.watch_target_fruit(geoms):
+        geoms: list[int] = []
+        spared: list[int] = []
+        if truss is not None:
+            geoms = self._body_geoms(truss).tolist()
+            for t in self.world.siblings(truss):
+                spared += self._body_geoms(t).tolist()
+        if self.ik.watch_target_fruit(geoms, spared):
             self._pairs_changed()
 
     def _pairs_changed(self) -> None:

@@ -258,12 +258,14 @@ FRUIT_CLEARANCE_M: float = 0.002
 #: short (integration notes 20).
 FRUIT_CLEAR_ARMS: tuple[str, ...] = ("right",)
 #: Arms whose wrist and tool (the bodies under :data:`WRIST_ROOT`: the wrist links, the
-#: housing, blades and claws) are kept off every truss too, neighbours included
-#: (``arm_fruit`` pairs), though not their upper arm and forearm. In rows of 3 plants the
-#: cutter's wrist links and housing pressed the next plant's truss at 150-850 N while it
-#: cut and went home; so kept: rows (mixed seeds 0-23) 28 -> 30 of 72 trusses harvested
-#: with no fruit crushed, the summed truss fruit force 11020 -> 7676 N; one-plant
-#: episodes identical (integration notes 22).
+#: housing, blades and claws) are kept off the trusses of the other plants too
+#: (``wrist_fruit`` pairs), though not their upper arm and forearm. While the arm cuts,
+#: the trusses of the plant it cuts on are spared (:meth:`DualArmIK.watch_target_fruit`:
+#: its wrist must pass a sibling truss's fruit on its way to a lower one's peduncle).
+#: In rows of 3 plants the cutter's wrist links and housing pressed the next plant's
+#: truss at 150-850 N while it cut and went home; so kept: rows (mixed seeds 0-23) 28 ->
+#: 30 of 72 trusses harvested with no fruit crushed, the summed truss fruit force 11020
+#: -> 6144 N, one-plant episodes identical (integration notes 22 and 23).
 FRUIT_CLEAR_WRIST_ARMS: tuple[str, ...] = ("left",)
 #: The arm link (without arm prefix) whose subtree is an arm's "wrist and tool".
 WRIST_ROOT: tuple[str, ...] = ("wrist_1_link",)
@@ -283,6 +285,7 @@ HELD_CLEAR_LINKS: tuple[str, ...] = ("upper_arm_link", "forearm_link")
 PAIR_MIN_DISTANCES: dict[str, float] = {
     "arm_fruit": FRUIT_CLEARANCE_M,
     "arm_target_fruit": FRUIT_CLEARANCE_M,
+    "wrist_fruit": FRUIT_CLEARANCE_M,
     "held_self": FRUIT_CLEARANCE_M,
     "held_fruit": FRUIT_CLEARANCE_M,
     "arm_arm": MIN_DISTANCE_M,
@@ -403,8 +406,10 @@ def collision_pairs(
             *(itertools.product(arms[a].geoms, fruit) for a in TARGET_FRUIT_ARMS)
         ),
         "arm_fruit": itertools.chain(
-            *(itertools.product(arms[a].geoms, fruit) for a in FRUIT_CLEAR_ARMS),
-            *(itertools.product(wrist[a], fruit) for a in FRUIT_CLEAR_WRIST_ARMS),
+            *(itertools.product(arms[a].geoms, fruit) for a in FRUIT_CLEAR_ARMS)
+        ),
+        "wrist_fruit": itertools.chain(
+            *(itertools.product(wrist[a], fruit) for a in FRUIT_CLEAR_WRIST_ARMS)
         ),
         "arm_arm": itertools.product(arms["left"].geoms, arms["right"].geoms),
         "arm_body": itertools.chain(*(itertools.product(watched_body[a], body) for a in ARMS)),
@@ -912,6 +917,11 @@ class DualArmIK:
             "arm_target_fruit", []
         )
         self.pair_groups["arm_target_fruit"] = []
+        #: Candidate ``wrist_fruit`` pairs (watched unless their fruit's truss is
+        #: spared while a cut runs: :meth:`watch_target_fruit`).
+        self.wrist_fruit_pairs: list[tuple[int, int]] = list(
+            self.pair_groups.get("wrist_fruit", [])
+        )
         self.pair_groups["held_self"] = []
         self.pair_groups["held_fruit"] = []
         #: The fruit (and rachis) geoms still hanging on their plants (unwatched ones
@@ -1020,22 +1030,35 @@ class DualArmIK:
             jacobian_bodies={g: body for g, (_, body) in self._carried.items()},
         )
 
-    def watch_target_fruit(self, geoms: Sequence[int]) -> bool:
+    def watch_target_fruit(self, geoms: Sequence[int], spared: Sequence[int] = ()) -> bool:
         """Watch the :data:`TARGET_FRUIT_ARMS` against these fruit geoms only.
 
-        ``geoms`` are the fruit of the truss the cutter works on (empty: none). The
-        collision limit is rebuilt when the set changes (a few ms: once per cut).
-        Returns whether it changed (the executor then re-indexes its pairs).
+        ``geoms`` are the fruit of the truss the cutter works on (empty: none);
+        ``spared`` the fruit its wrist and tool may pass while it does (the trusses of
+        the plant it cuts on: ``wrist_fruit`` pairs with them are not watched; ``geoms``
+        are spared too, the whole arm keeps off them). The collision limit is rebuilt
+        when the sets change (a few ms: once per cut). Returns whether they changed
+        (the executor then re-indexes its pairs).
         """
         want = {int(g) for g in geoms}
-        pairs = [p for p in self.target_fruit_pairs if p[0] in want or p[1] in want]
-        if pairs == self.pair_groups["arm_target_fruit"]:
+        spare = want | {int(g) for g in spared}
+        groups = {
+            "arm_target_fruit": [
+                p for p in self.target_fruit_pairs if p[0] in want or p[1] in want
+            ],
+            "wrist_fruit": [
+                p for p in self.wrist_fruit_pairs if p[0] not in spare and p[1] not in spare
+            ],
+        }
+        if all(groups[k] == self.pair_groups.get(k, []) for k in groups):
             return False
-        dmin = self.min_distances["arm_target_fruit"]
-        old = set(self.pair_groups["arm_target_fruit"])
+        # A target pair can be a wrist pair before (the cutter's wrist on that fruit):
+        # every old pair leaves before the new ones come.
+        old = {p for kind in groups for p in self.pair_groups.get(kind, [])}
         self.pairs = [(a, b, d) for a, b, d in self.pairs if (a, b) not in old]
-        self.pairs += [(a, b, dmin) for a, b in pairs]
-        self.pair_groups["arm_target_fruit"] = pairs
+        for kind, pairs in groups.items():
+            self.pairs += [(a, b, self.min_distances[kind]) for a, b in pairs]
+            self.pair_groups[kind] = pairs
         self._rebuild_collision_limit()
         return True
 
@@ -1116,6 +1139,7 @@ class DualArmIK:
             for g in drop:
                 self._carried.pop(g, None)
         self.target_fruit_pairs = [(a, b) for a, b in self.target_fruit_pairs if not dropped(a, b)]
+        self.wrist_fruit_pairs = [(a, b) for a, b in self.wrist_fruit_pairs if not dropped(a, b)]
         kept = [(a, b, d) for a, b, d in self.pairs if not dropped(a, b)]
         if len(kept) == len(self.pairs):
             return False

@@ -81,6 +81,12 @@ class WorldIndex:
             b = int(self.model.body_parentid[b])
         return None
 
+    def siblings(self, truss: int) -> list[int]:
+        """The truss bodies on the plant ``truss`` hangs from (``truss`` included)."""
+        plant = _name(self.model, mujoco.mjtObj.mjOBJ_BODY, truss).split("/")[0] + "/"
+        body = mujoco.mjtObj.mjOBJ_BODY
+        return [t for t in self.trusses if _name(self.model, body, t).startswith(plant)]
+
     def hinges_of(self, body: int) -> list[int]:
         """Limited hinge joints of ``body`` (a leaf's hinge)."""
         return self.hinges.get(int(body), [])
