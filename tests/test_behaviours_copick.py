@@ -450,15 +450,50 @@ def test_trusses_of_neighbouring_plants_8_cm_apart_are_all_harvested():
 
 
 def test_base_moves_to_next_working_position_when_none_left_in_reach():
-    rt, world, ex, per = fake_runtime([[], [], [], []], working_positions=[0.0, 0.5])
-    # trusses at y = -0.15, 0.0, 0.15, 0.30; 0.30 is out of reach from rail 0 (left/right
-    # overlap y -0.27..0.27 with the margin), in reach from rail 0.5
+    rt, world, ex, per = fake_runtime([[], [], [], []], working_positions=[0.0, 0.5], dy=0.2)
+    # trusses at y = -0.15, 0.05, 0.25, 0.45; 0.45 is out of reach from rail 0 (left/right
+    # overlap y -0.27..0.27 with the margin) and from the rail within the slack of it
+    # (0.1 m: the base moves for a truss), in reach from rail 0.5
     assert rt.run(max_sim_time=120)
     outs = blackboard.read("outcomes")
     assert {k: v.outcome for k, v in outs.items()} == {f"truss{i}": "harvested" for i in range(4)}
     assert outs["truss3"].rail_position == pytest.approx(0.5)
     assert [m["position"] for m in rt.channel.base_moves if m["node"] == "MoveBase"] == [0.5]
     assert blackboard.read("row_done")
+
+
+def test_a_truss_just_beyond_the_arms_reach_is_taken_with_a_base_move():
+    # trusses at y = -0.15 ... 0.30 and one working position: 0.30 lies 3 cm beyond the
+    # arms' shared workspace from rail 0, within it from rail 0.03 (the per-truss
+    # subtree's PositionBase moves the base there); before, it was never tried
+    from harvest_bt.behaviours.select_target import RAIL_SLACK_M, SelectTarget
+
+    root = build_tree("copick")
+    (select,) = [n for n in root.iterate() if isinstance(n, SelectTarget)]
+    rt, world, ex, per = fake_runtime([[], [], [], []], root=root)
+    assert select.rail_slack == RAIL_SLACK_M == pytest.approx(0.10)
+    far = world.trusses[3].position
+    assert select.reachable(far, 0.0) and not select.reachable(far, -0.1)
+    assert select.reachable(far, -0.07 + 1e-6) and not select.reachable(far, -0.07 - 1e-3)
+    assert not select.reachable((far[0], far[1], 2.0), 0.0)  # above the boxes
+    assert rt.run(max_sim_time=160)
+    outs = blackboard.read("outcomes")
+    assert {k: v.outcome for k, v in outs.items()} == {f"truss{i}": "harvested" for i in range(4)}
+    moves = [m["position"] for m in rt.channel.base_moves if m["node"].startswith("PositionBase")]
+    assert max(moves) >= 0.03 - 1e-6, moves  # the base moved for it
+
+
+def test_without_rail_slack_only_trusses_reachable_from_the_base_are_targets():
+    from harvest_bt.behaviours.select_target import SelectTarget
+
+    root = harvest_row(copick_loop(), rail_slack=0.0)
+    rt, world, ex, per = fake_runtime([[], [], [], []], root=root)
+    (select,) = [n for n in root.iterate() if isinstance(n, SelectTarget)]
+    assert not select.reachable(world.trusses[3].position, 0.0)
+    assert rt.run(max_sim_time=160)
+    assert sorted(blackboard.read("outcomes")) == ["truss0", "truss1", "truss2"]
+    with pytest.raises(ValueError, match="rail_slack"):
+        SelectTarget(rail_slack=-0.1)
 
 
 def test_ticks_never_block():

@@ -28,7 +28,7 @@ from harvest_bt.behaviours.position_base import PositionBase
 from harvest_bt.behaviours.re_evaluate import ReEvaluate
 from harvest_bt.behaviours.release_leaf import ReleaseLeaf
 from harvest_bt.behaviours.safety import SafetyGuard
-from harvest_bt.behaviours.select_target import SIDE_WEIGHT, SelectTarget
+from harvest_bt.behaviours.select_target import RAIL_SLACK_M, SIDE_WEIGHT, SelectTarget
 
 Behaviour = py_trees.behaviour.Behaviour
 
@@ -232,6 +232,7 @@ def harvest_row(
     arms: tuple[str, ...] = ("left", "right"),
     name: str = "Harvest row",
     side_weight: float = SIDE_WEIGHT,
+    rail_slack: float = RAIL_SLACK_M,
 ) -> Behaviour:
     """The whole row: target by target, then the next working position, under a guard.
 
@@ -241,6 +242,10 @@ def harvest_row(
         name: Name of the root.
         side_weight: :class:`SelectTarget`'s weight of the cutter's side in its cost
             [1/m] (0: occlusion and distance only).
+        rail_slack: How far along the rail the base may move for a truss to count as
+            within reach [m] (:data:`~harvest_bt.behaviours.select_target.RAIL_SLACK_M`:
+            ``per_truss`` positions the base for its target first, as
+            :func:`copick_loop` and :func:`cut_only` do; 0 for one that does not).
     """
     truss = py_trees.composites.Sequence(name="Next truss", memory=True)
     # Arms home first, so the camera looks for the next target with them out of its
@@ -249,7 +254,7 @@ def harvest_row(
         [
             clear_view(),
             PositionBase(name="Back to work", goal="work"),
-            SelectTarget(arms=arms, side_weight=side_weight),
+            SelectTarget(arms=arms, side_weight=side_weight, rail_slack=rail_slack),
             pick_and_record(per_truss),
         ]
     )

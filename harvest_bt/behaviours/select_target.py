@@ -43,6 +43,12 @@ HARVESTED_SAME_TRUSS_M = 0.03
 #: plant's truss at 750 N while cutting and carrying; with that side harvested first
 #: it met no hanging truss (fruit forces 0 / 63 / 752 N -> 4 / 0 / 0).
 SIDE_WEIGHT = 20.0
+#: A truss counts as within reach when the arms reach it with the base up to this far
+#: along the rail from where it is [m]: the per-truss subtree moves the base for its
+#: target first (``PositionBase(goal="truss")``). In rows of 3 plants a truss hanging
+#: sideways from the end plant lay 2-5 cm beyond the arms' shared workspace from the
+#: working position and was never tried (mixed seed 16: "not detected").
+RAIL_SLACK_M = 0.10
 #: Lags along the row up to this count for nothing [m]: the colour perceiver sees a
 #: truss behind leaves as several blobs a few cm apart (hard 32: four within 6 cm),
 #: which are ordered by occlusion and distance (a side term over them lost hard 32).
@@ -61,6 +67,9 @@ class SelectTarget(PerceivingNode):
         cutter: The arm that cuts; its side of the row comes first.
         side_weight: Weight of the lag behind the truss farthest towards the
             cutter's side in the cost [1/m] (:data:`SIDE_WEIGHT`; 0: none).
+        rail_slack: How far along the rail the base may move for a truss to be
+            within reach [m] (0: from where it is; :data:`RAIL_SLACK_M` when the
+            per-truss subtree positions the base first, as :func:`harvest_row`'s do).
     """
 
     def __init__(
@@ -72,6 +81,7 @@ class SelectTarget(PerceivingNode):
         margin: float = 0.03,
         cutter: str = "left",
         side_weight: float = SIDE_WEIGHT,
+        rail_slack: float = 0.0,
     ) -> None:
         super().__init__(name)
         self.arms = tuple(arms)
@@ -80,6 +90,9 @@ class SelectTarget(PerceivingNode):
         self.margin = float(margin)
         self.cutter = str(cutter)
         self.side_weight = float(side_weight)
+        if not rail_slack >= 0.0:
+            raise ValueError(f"rail_slack must be >= 0 m, got {rail_slack!r}")
+        self.rail_slack = float(rail_slack)
 
     def cutter_side(self) -> float:
         """+1 when the cutter's workspace lies towards +y of the other arm's, else -1."""
@@ -88,14 +101,24 @@ class SelectTarget(PerceivingNode):
         return 1.0 if profile.arm(self.cutter).centre_y >= profile.arm(other).centre_y else -1.0
 
     def reachable(self, position: tuple[float, float, float], rail: float) -> bool:
-        """True when every arm in :attr:`arms` reaches ``position`` from rail ``rail``."""
+        """Whether every arm in :attr:`arms` reaches ``position`` from one rail position.
+
+        That rail position lies within :attr:`rail_slack` of ``rail`` and in the
+        profile's rail range.
+        """
         profile = self._profile()
+        r_lo, r_hi = profile.rail_range
+        r_lo, r_hi = max(r_lo, rail - self.rail_slack), min(r_hi, rail + self.rail_slack)
+        y = float(position[1])
         for arm in self.arms:
-            lo, hi = profile.arm(arm).workspace_at(rail)
-            for c, a, b in zip(position, lo, hi, strict=True):
-                if not (a + self.margin <= float(c) <= b - self.margin):
+            lo, hi = profile.arm(arm).workspace_at(0.0)
+            for axis in (0, 2):
+                if not (lo[axis] + self.margin <= float(position[axis]) <= hi[axis] - self.margin):
                     return False
-        return True
+            # the arm's box holds y from these rail positions
+            r_lo = max(r_lo, y - (hi[1] - self.margin))
+            r_hi = min(r_hi, y - (lo[1] + self.margin))
+        return r_lo <= r_hi + 1e-9
 
     def _handled(self, position: tuple[float, float, float]) -> bool:
         """Whether a truss seen at ``position`` is one dealt with already."""
