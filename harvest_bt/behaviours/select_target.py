@@ -46,8 +46,9 @@ SIDE_WEIGHT = 20.0
 #: A truss counts as within reach when the arms reach it with the base up to this far
 #: along the rail from where it is [m]: the per-truss subtree moves the base for its
 #: target first (``PositionBase(goal="truss")``). In rows of 3 plants a truss hanging
-#: sideways from the end plant lay 2-5 cm beyond the arms' shared workspace from the
-#: working position and was never tried (mixed seed 16: "not detected").
+#: sideways from the end plant lay 5 cm beyond the arms' shared workspace from the
+#: working position and was never tried (mixed seed 16: "not detected"); rows (mixed
+#: 0-23): never tried 9 -> 2, harvested with no fruit crushed 30 -> 34 of 72.
 RAIL_SLACK_M = 0.10
 #: Lags along the row up to this count for nothing [m]: the colour perceiver sees a
 #: truss behind leaves as several blobs a few cm apart (hard 32: four within 6 cm),
