@@ -595,6 +595,9 @@ def test_cut_aimed_past_the_peduncle_stops_at_the_top_fruit():
     cut["target"] = (np.asarray(cut["target"]) + 0.027 * axis).tolist()
     r = _run(ex, ex.submit(cut))
     assert r.reason is Reason.COLLISION and r.final_error_mm > 5.0, r
+    assert r.blocked_by[:1] == ("arm_target_fruit",), r.blocked_by  # held off by its fruit
+    assert "held off by arm_target_fruit" in r.detail, r.detail
+    assert r.to_json()["blocked_by"] == list(r.blocked_by)
     body = ex.model.body("plant2/truss1").id
     assert ex.data.eq_active[ex.model.equality("plant2/truss1/peduncle_weld").id]
     assert ex.fruit_press.peak(body) < CRUSH_FORCE_N

@@ -599,6 +599,24 @@ class Executor:
         """Whether a watched geom pair of ``arm`` is within the minimum distance + margin."""
         return self.pairs_within(self.data, arm, margin)
 
+    def blocked_by(self, arm: str, margin: float = 0.005) -> tuple[str, ...]:
+        """Kinds of ``arm``'s watched pairs within their minimum distance + ``margin``.
+
+        Nearest to its minimum first (each kind once): what the collision limit holds
+        the arm off now (``arm_target_fruit``, ``arm_rigid``, ...; the keys of
+        :data:`~primitives.executor.ik.PAIR_MIN_DISTANCES`).
+        """
+        kind_of = {p: k for k, ps in self.ik.pair_groups.items() for p in ps}
+        fromto = np.empty(6)
+        near: dict[str, float] = {}
+        for a, b, dmin in self.arm_pairs[arm]:
+            limit = dmin + margin
+            dist = mujoco.mj_geomDistance(self.model, self.data, a, b, limit, fromto)
+            if dist < limit:
+                kind = kind_of.get((a, b)) or kind_of.get((b, a)) or "other"
+                near[kind] = min(near.get(kind, np.inf), dist - dmin)
+        return tuple(sorted(near, key=near.__getitem__))
+
     def pairs_within(self, data: mujoco.MjData, arm: str, margin: float) -> bool:
         """Whether a watched pair of ``arm`` in ``data`` is within its minimum + ``margin``.
 
@@ -777,6 +795,9 @@ class Executor:
         contacts = run.contacts_view
         if contacts is None:
             contacts = run.contacts_view = MappingProxyType(dict(run.contacts))
+        blocked = self.blocked_by(arm) if reason is Reason.COLLISION else ()
+        if blocked and detail:
+            detail = f"{detail}; held off by {', '.join(blocked)}"
         return make_result(
             status,
             reason,
@@ -789,6 +810,7 @@ class Executor:
             arm,
             run.handle.action,
             "" if reason is Reason.OK else detail,
+            blocked,
         )
 
     def _home_tcp(self, arm: str) -> np.ndarray:

@@ -85,6 +85,12 @@ class Result:
         arm: ``left`` or ``right``.
         action: The primitive's action name.
         detail: Human-readable detail of a failure (empty when ``ok``).
+        blocked_by: When it failed ``collision``: the kinds of the collision limit's
+            geom pairs that held the arm off, nearest first (those within their
+            minimum distance + 5 mm at the end; see
+            :data:`primitives.executor.ik.PAIR_MIN_DISTANCES`: ``arm_target_fruit``
+            the fruit of the truss it cuts, ``arm_rigid`` a stem or post, ...); else
+            empty.
     """
 
     status: Status
@@ -98,6 +104,7 @@ class Result:
     arm: str = ""
     action: str = ""
     detail: str = ""
+    blocked_by: tuple[str, ...] = ()
 
     @property
     def done(self) -> bool:
@@ -127,6 +134,7 @@ class Result:
             "arm": self.arm,
             "action": self.action,
             "detail": self.detail,
+            "blocked_by": list(self.blocked_by),
         }
 
 
@@ -142,6 +150,7 @@ def make_result(
     arm: str,
     action: str,
     detail: str,
+    blocked_by: tuple[str, ...] = (),
 ) -> Result:
     """A :class:`Result` with every field given, built without the frozen ``__init__``.
 
@@ -162,6 +171,7 @@ def make_result(
         arm=arm,
         action=action,
         detail=detail,
+        blocked_by=blocked_by,
     )
     return r
 
