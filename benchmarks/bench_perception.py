@@ -99,14 +99,22 @@ def fruit_owner(model: mujoco.MjModel, trusses) -> dict[int, str]:
     return out
 
 
-def match_by_pixels(refs, trusses, seg, owner: dict[int, str]) -> dict[str, object]:
-    """One detection per truth truss, by the truss's own fruit pixels in its box.
+def match_by_pixels(
+    refs, trusses, seg, owner: dict[int, str], labels: np.ndarray | None = None
+) -> dict[str, object]:
+    """One detection per truth truss, by the trusses' fruit pixels.
 
-    For every (detection, truth) pair: the truth's fruit pixels (segmentation render)
-    inside the detection's box. Pairs are taken greedily, most pixels first, each
-    detection and each truth once, when the box holds at least ``MIN_OWN_SHARE`` of the
-    truth's fruit pixels in the frame. A truth left without one is not found; a
-    detection left without one is a duplicate or a fragment (counted, not scored).
+    With ``labels`` (the colour perceiver's ``truss_labels_half``: detection k's red
+    pixels marked k + 1 on the frame subsampled by two), each (detection, truth) pair
+    scores the intersection over union of the detection's pixels and the truth's fruit
+    pixels (segmentation render, subsampled the same way). Without it (perceivers that
+    give boxes only), the truth's fruit pixels inside the detection's box over the union
+    with all fruit pixels in the box. A pair is eligible when the detection holds at
+    least ``MIN_OWN_SHARE`` of the truth's fruit pixels in the frame. The assignment,
+    each detection and each truth at most once, is the one with the most pairs and,
+    among those, the largest summed IoU (exhaustive over eligible pairs: an optimal
+    assignment, as detection benchmarks match). A truth left without one is not found;
+    a detection left without one is a duplicate or a fragment (counted, not scored).
     Truths with no fruit pixel in view fall back to the centre rule.
     """
     lut = np.full(int(seg.max()) + 2, -1, np.int32)
@@ -115,23 +123,51 @@ def match_by_pixels(refs, trusses, seg, owner: dict[int, str]) -> dict[str, obje
         if gid < len(lut) - 1 and tid in ids:
             lut[gid + 1] = ids.index(tid)
     own = lut[seg + 1]
-    total = np.bincount(own[own >= 0].ravel(), minlength=len(ids))
-    pairs = []
-    for ri, r in enumerate(refs):
-        b = r.box
-        sub = own[b[1] : b[3], b[0] : b[2]]
-        cnt = np.bincount(sub[sub >= 0].ravel(), minlength=len(ids))
-        for ti in range(len(ids)):
-            if total[ti] and cnt[ti] >= MIN_OWN_SHARE * total[ti]:
-                pairs.append((int(cnt[ti]), ri, ti))
-    pairs.sort(key=lambda x: (-x[0], x[1], x[2]))
+    options: list[list[tuple[float, int]]] = [[] for _ in ids]
+    if labels is not None:
+        own = own[::2, ::2][: labels.shape[0], : labels.shape[1]]
+        total = np.bincount(own[own >= 0].ravel(), minlength=len(ids))
+        both = own >= 0
+        det = labels[: own.shape[0], : own.shape[1]]
+        size = np.bincount(det.ravel(), minlength=len(refs) + 1)
+        joint = np.zeros((len(refs) + 1, len(ids)), np.int64)
+        np.add.at(joint, (det[both], own[both]), 1)
+        for ri in range(len(refs)):
+            for ti in range(len(ids)):
+                cnt = joint[ri + 1, ti]
+                if total[ti] and cnt >= MIN_OWN_SHARE * total[ti]:
+                    options[ti].append((float(cnt) / float(total[ti] + size[ri + 1] - cnt), ri))
+    else:
+        total = np.bincount(own[own >= 0].ravel(), minlength=len(ids))
+        for ri, r in enumerate(refs):
+            b = r.box
+            sub = own[b[1] : b[3], b[0] : b[2]]
+            cnt = np.bincount(sub[sub >= 0].ravel(), minlength=len(ids))
+            in_box = int(cnt.sum())
+            for ti in range(len(ids)):
+                if total[ti] and cnt[ti] >= MIN_OWN_SHARE * total[ti]:
+                    iou = float(cnt[ti]) / float(total[ti] + in_box - cnt[ti])
+                    options[ti].append((iou, ri))
+    best: tuple[int, float, tuple[int, ...]] = (0, 0.0, ())
+
+    def search(ti: int, used: tuple[int, ...], n: int, score: float) -> None:
+        nonlocal best
+        if ti == len(ids):
+            if (n, score) > best[:2]:
+                best = (n, score, used)
+            return
+        for iou, ri in options[ti]:
+            if ri not in used:
+                search(ti + 1, (*used, ri), n + 1, score + iou)
+        search(ti + 1, (*used, -1 - ti), n, score)
+
+    search(0, (), 0, 0.0)
     out: dict[str, object] = {}
     used = set()
-    for _, ri, ti in pairs:
-        if ri in used or ids[ti] in out:
-            continue
-        out[ids[ti]] = refs[ri]
-        used.add(ri)
+    for ti, ri in enumerate(best[2]):
+        if ri >= 0:
+            out[ids[ti]] = refs[ri]
+            used.add(ri)
     for ti, t in enumerate(trusses):
         if not total[ti] and t.id not in out:
             ref = _match([r for i, r in enumerate(refs) if i not in used], t)
@@ -301,12 +337,13 @@ def run(
                     scored.append(t)
             owner = fruit_owner(model, scored)
 
-            def matcher(refs, frame_seg, scored=scored, owner=owner):
+            def matcher(ans, frame_seg, scored=scored, owner=owner):
                 if match == "centre":
-                    return {t.id: _match(refs, t) for t in scored}
-                return match_by_pixels(list(refs), scored, frame_seg, owner)
+                    return {t.id: _match(ans.trusses, t) for t in scored}
+                labels = ans.images.get("truss_labels_half")
+                return match_by_pixels(list(ans.trusses), scored, frame_seg, owner, labels)
 
-            matches = matcher(found.trusses, seg)
+            matches = matcher(found, seg)
             r["extra"] += len(found.trusses) - len({id(x) for x in matches.values() if x})
             if diff == "hard":
                 opt = mujoco.MjvOption()
@@ -318,7 +355,7 @@ def run(
                         cut_obs_h,
                         truss_index(model, man.trusses, seg_h),
                     )
-                matches_h = matcher(perceiver.find_trusses(cut_obs_h).trusses, seg_h)
+                matches_h = matcher(perceiver.find_trusses(cut_obs_h), seg_h)
             for t in scored:
                 r["trusses"] += 1
                 ref = matches.get(t.id)

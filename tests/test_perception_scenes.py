@@ -347,3 +347,52 @@ def test_benchmark_true_groups_finds_each_truss_of_a_row_and_restores():
     # Outside the context the perceiver is itself again: the same answer as before.
     again = ColorPerceiver().find_trusses(obs).trusses
     assert [(r.box, r.position) for r in again] == [(r.box, r.position) for r in plain]
+
+
+def test_find_trusses_label_image_and_benchmark_matching_by_pixels():
+    # find_trusses gives each detection's red pixels as a label image (k + 1 for
+    # truss k, on the frame subsampled by two); bench_perception matches detections to
+    # truth trusses by those pixels. Easy seed 32, row of three: the trusses of plants
+    # 0 and 1 cross in the image, their boxes overlap by most of their area, and a
+    # match by boxes gave each the other's detection.
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import bench_perception
+
+    scene = generate(32, "easy", n_plants=3, plant_spacing=0.2)
+    data = scene.make_data()
+    cam = HeadCamera(scene.model, True, np.random.default_rng([32, 1]))
+    obs = bench_perception._observe(cam, data, None)
+    seg, _ = cam.renderer.segmentation(data)
+    ans = ColorPerceiver().find_trusses(obs)
+    labels = ans.images["truss_labels_half"]
+    assert labels.shape == (obs.rgb.shape[0] // 2, obs.rgb.shape[1] // 2)
+    assert set(np.unique(labels).tolist()) == set(range(len(ans.trusses) + 1))
+    for k, ref in enumerate(ans.trusses):
+        vv, uu = np.nonzero(labels == k + 1)
+        # The labelled pixels span the detection's box (box in full-resolution pixels).
+        assert (2 * uu.min(), 2 * vv.min()) == ref.box[:2]
+        assert (2 * uu.max() + 2, 2 * vv.max() + 2) == ref.box[2:]
+    ripe = [t for t in scene.manifest.trusses if t.ripeness == "ripe"]
+    owner = bench_perception.fruit_owner(scene.model, ripe)
+    matched = bench_perception.match_by_pixels(list(ans.trusses), ripe, seg, owner, labels)
+    assert sorted(matched) == sorted(t.id for t in ripe)
+    index = bench_perception.truss_index(scene.model, scene.manifest.trusses, seg)[::2, ::2]
+    ids = [t.id for t in scene.manifest.trusses]
+    held = np.array(
+        [
+            np.bincount(index[(labels == k + 1) & (index >= 0)], minlength=len(ids))
+            for k in range(len(ans.trusses))
+        ]
+    )
+    # Plant 1's truss is matched to the detection that holds most of its fruit pixels;
+    # plant 2's (alone on the left) to the one that holds nearly all of them (the red
+    # mask's edges lose a few).
+    for tid in ("plant1/truss0", "plant2/truss0"):
+        best = int(np.argmax(held[:, ids.index(tid)]))
+        assert matched[tid] is ans.trusses[best], (tid, held)
+    assert held[list(ans.trusses).index(matched["plant2/truss0"]), 2] > 0.98 * (index == 2).sum()
+    # A match by boxes alone (perceivers without a label image) swaps plants 0 and 1:
+    # the two boxes overlap by most of their area.
+    by_box = bench_perception.match_by_pixels(list(ans.trusses), ripe, seg, owner)
+    assert by_box["plant0/truss0"] is matched["plant1/truss0"]
+    assert by_box["plant1/truss0"] is matched["plant0/truss0"]

@@ -442,7 +442,10 @@ class ColorPerceiver:
         _, red, _, groups = self._detect(obs, bands, depth, 2, (0, 0))
         groups = [g for g in groups if g.pixels >= self.config.min_truss_px]
         refs = []
+        labels = np.zeros(red.shape, np.int16)
         for k, g in enumerate(groups):
+            for mask, box in g.parts or ():
+                labels[box[1] : box[3], box[0] : box[2]][mask] = k + 1
             p = obs.pixel_to_world(
                 g.centroid[0], g.centroid[1], g.depth + self.config.fruit_radius_m
             )
@@ -462,7 +465,7 @@ class ColorPerceiver:
             trusses=tuple(refs),
             latency_ms=(time.perf_counter() - t0) * 1e3,
             evidence=ev,
-            images={"red_mask_half": red},
+            images={"red_mask_half": red, "truss_labels_half": labels},
         )
         return f.trusses
 

@@ -10,7 +10,7 @@ rachis strands (:func:`rachises`) that run through them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import cv2
@@ -31,6 +31,8 @@ class Group:
 
     ``axis`` is the world direction its fruit centres line up along (its rachis,
     pointing down), when three fruit or more span at least 4 cm; else None.
+    ``parts`` are its red pixels as (mask, box) pieces in the patch's own pixels (the
+    subsampled grid, before ``origin``), where the grouping keeps them.
     """
 
     box: Box
@@ -39,6 +41,9 @@ class Group:
     centroid: tuple[float, float]
     blobs: int
     axis: tuple[float, float, float] | None = None
+    parts: tuple[tuple[NDArray[np.bool_], Box], ...] | None = field(
+        default=None, compare=False, repr=False
+    )
 
 
 def fruit_axis(pts: NDArray[np.float64]) -> tuple[float, float, float] | None:
@@ -412,6 +417,7 @@ def fruit_groups(
                 (float(uu.mean()) * scale + ou, float(vv.mean()) * scale + ov),
                 len(parts),
                 fruit_axis(cc[[i for i in range(n) if truss_of_fruit[i] == tid]]),
+                tuple(parts),
             )
         )
     groups.sort(key=lambda g: g.centroid[0])
