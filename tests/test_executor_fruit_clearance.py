@@ -20,7 +20,6 @@ from primitives.executor.ik import (
     FRUIT_CLEARANCE_M,
     TARGET_FRUIT_ARMS,
     fruit_geoms,
-    peduncle_geoms,
 )
 
 
@@ -49,37 +48,6 @@ def test_the_hand_arm_is_watched_against_every_fruit(scene):
             for f in fruit:
                 assert ((min(g, f), max(g, f)) in pairs) == watched, (arm, _part(model, g))
     assert ex.ik.min_distances["arm_fruit"] == FRUIT_CLEARANCE_M > 0
-
-
-def test_the_hand_arm_is_watched_against_every_peduncle_the_cutter_is_not():
-    """The hand never cuts: it is kept off the trusses' peduncles too (in a row of 3, a
-    failed leaf grasp's way out pressed the next plant's peduncle at 470 N, pushed the
-    base 3 cm along its rail and then the hand into that truss's fruit at 324 N, mixed
-    seed 20); the cutter's blades and claws work there, so not its arm."""
-    from harvest_bt.scene import default_scene
-
-    scene = default_scene(0)
-    model = scene.model
-    ex = Executor(model, scene.make_data())
-    peduncles = peduncle_geoms(model)
-    assert len(peduncles) == len(scene.manifest.trusses)
-    assert all(model.geom(g).name.endswith("/peduncle") for g in peduncles)
-    assert not set(peduncles) & set(fruit_geoms(model))
-    pairs = set(ex.ik.pair_groups["arm_fruit"])
-    for arm in ("left", "right"):
-        for g in ex.ik.arms[arm].geoms:
-            for p in peduncles:
-                assert ((min(g, p), max(g, p)) in pairs) == (arm == "right"), (arm, g, p)
-    limit_pairs = {tuple(q) for q in ex.ik.collision_limit._pairs.tolist()}
-    hand = {(min(g, p), max(g, p)) for g in ex.ik.arms["right"].geoms for p in peduncles}
-    assert hand <= limit_pairs
-    # A cut truss's peduncle (a geom of the truss body) leaves with its fruit once the
-    # truss is let go.
-    truss = model.body(scene.manifest.trusses[0].id).id
-    own = set(np.flatnonzero(model.geom_bodyid == truss).tolist()) & set(peduncles)
-    assert len(own) == 1
-    ex.detach_truss(truss)
-    assert not [q for q in ex.ik.pair_groups["arm_fruit"] if own & set(q)]
 
 
 def test_a_cut_truss_s_fruit_are_no_longer_watched(scene):

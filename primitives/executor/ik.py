@@ -333,20 +333,6 @@ def fruit_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
     )
 
 
-def peduncle_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
-    """Collision geoms of the trusses' peduncles (``.../peduncle``).
-
-    :func:`fruit_geoms` leaves them out (the cutter's blades and claws work there); the
-    hand, which never cuts, is kept off them too (:data:`FRUIT_CLEAR_ARMS`).
-    """
-    return tuple(
-        g
-        for g in range(model.ngeom)
-        if _is_collision_geom(model, g)
-        and _name(model, mujoco.mjtObj.mjOBJ_GEOM, g).endswith("/peduncle")
-    )
-
-
 def robot_body_geoms(model: mujoco.MjModel) -> tuple[int, ...]:
     """Collision geoms of the robot outside the arms (base, torso, head)."""
     base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
@@ -420,10 +406,7 @@ def collision_pairs(
             *(itertools.product(arms[a].geoms, fruit) for a in TARGET_FRUIT_ARMS)
         ),
         "arm_fruit": itertools.chain(
-            *(
-                itertools.product(arms[a].geoms, fruit + peduncle_geoms(model))
-                for a in FRUIT_CLEAR_ARMS
-            )
+            *(itertools.product(arms[a].geoms, fruit) for a in FRUIT_CLEAR_ARMS)
         ),
         "wrist_fruit": itertools.chain(
             *(itertools.product(wrist[a], fruit) for a in FRUIT_CLEAR_WRIST_ARMS)
@@ -944,7 +927,6 @@ class DualArmIK:
         #: The fruit (and rachis) geoms still hanging on their plants (unwatched ones
         #: leave): what a carried truss is kept off (``held_fruit``).
         self._fruit = frozenset(fruit_geoms(model))
-        self._peduncles = frozenset(peduncle_geoms(model))
         self._hanging_fruit: set[int] = set(self._fruit)
         #: Per carried geom, the arm that carries it and the tool body its collision
         #: rows move with (:meth:`watch_held`).
@@ -1083,9 +1065,8 @@ class DualArmIK:
     def watch_held(self, arm: str, geoms: Sequence[int], tool_body: int) -> bool:
         """Keep the fruit ``arm``'s tool now carries (``geoms``) off what they could hit.
 
-        The carried geoms' collision rows (the fruit's, and the hand's with the truss's
-        peduncle) move with ``tool_body`` (the body the hold welds them to: their
-        Jacobian is the tool's at their points), so the carrying
+        The carried geoms' collision rows move with ``tool_body`` (the body the hold
+        welds them to: their Jacobian is the tool's at their points), so the carrying
         arm keeps them off its own :data:`HELD_CLEAR_LINKS` (``held_self``) and off
         the fruit still hanging on the plants (``held_fruit``), and the two arms
         share the other arm's pairs with them (``arm_fruit``). Until the body is let
@@ -1094,8 +1075,6 @@ class DualArmIK:
         held = {int(g) for g in geoms} & self._fruit
         if not held:
             return False
-        # The carried truss's peduncle too: the hand's pairs with it move with the tool.
-        carried = held | ({int(g) for g in geoms} & self._peduncles)
         links = [
             g
             for g in self.arms[arm].geoms
@@ -1113,7 +1092,7 @@ class DualArmIK:
             self.pair_groups[kind] = sorted(set(self.pair_groups[kind]).union(pairs))
             self.pairs += [(a, b, self.min_distances[kind]) for a, b in pairs]
             known.update(pairs)
-        self._carried.update({g: (arm, int(tool_body)) for g in carried})
+        self._carried.update({g: (arm, int(tool_body)) for g in held})
         self._hanging_fruit -= held
         self._rebuild_collision_limit()
         return True
