@@ -2,11 +2,13 @@
 
 For every difficulty and seed: generate a one-plant scene, render the head camera with
 the default noise model, and ask the perceiver. Scored per ripe truss in view, each
-matched to one detection (``--match pixels``, the default: the detection whose box holds
-most of the truss's own fruit pixels in a segmentation render, one to one, so a detection
-that merged two trusses answers for one of them and the other is not found; ``--match
-centre``: the old rule, the detection nearest its mean fruit centre, which can score one
-detection's answer against two trusses):
+matched to one detection (``--match pixels``, the default: by the detections' own red
+pixels, ``images['truss_labels_half']`` of the colour perceiver's find_trusses, against the
+truss's fruit pixels in a segmentation render, an optimal one-to-one assignment by IoU
+(:func:`match_by_pixels`; by the pixels inside the detection's box for perceivers without
+the label image), so a detection that merged two trusses answers for one of them and the
+other is not found; ``--match centre``: the old rule, the detection nearest its mean fruit
+centre, which can score one detection's answer against two trusses):
 
 - occlusion: precision, recall and F1 of ``occluded`` against the measured class
   (ground truth: cut-point region occluded share >= 0.05, i.e. moderate and hard);
@@ -33,9 +35,10 @@ Usage: ``python benchmarks/bench_perception.py --seeds 50 [--perceiver color|ora
 Measured (colour perceiver, seeds 0-49 per class; README "Perception" has the rest):
 one plant F1 1.00, cut 2D RMSE 1.49 / 3.08 / 1.46 px and 3D 2.22 / 3.46 / 2.11 mm
 (easy / moderate / hard), leaf points on the occluder 99 %, every answer type within
-5 ms CPU on average; rows of 3 (``--plants 3``) F1 0.99, 11.4 / 23.9 / 19.0 px,
-5.1 / 10.5 / 6.2 mm, 94.5 %, find_trusses 5.9-7.1 ms CPU mean: a few trusses far off
-where a neighbour plant's truss hangs into the truss's own (``--worst 10`` lists them).
+5 ms CPU on average; rows of 3 (``--plants 3``) F1 0.99, 5.28 / 21.55 / 18.98 px,
+4.05 / 9.42 / 6.16 mm, 94.5 %, find_trusses 5.0 / 8.2 ms wall mean / p95 (held-out seeds
+50-99: 24.07 / 33.90 / 17.07 px): a few trusses far off where a neighbour plant's truss
+hangs into the truss's own (``--worst 10`` lists them).
 """
 
 from __future__ import annotations
