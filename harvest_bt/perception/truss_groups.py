@@ -126,17 +126,30 @@ def rachises(
     tol = c.rachis_line_tol_m * s_px
     merged: list[list[Any]] = []
     join = c.rachis_join_m * s_px
+
+    def sampled(entry: list[Any]) -> tuple[NDArray[np.float64], Any, Any]:
+        # At most ~150-300 of a strand's points, with their bounds (cached per entry
+        # until its points grow by a merge).
+        if len(entry) < 5 or entry[4][0] is not entry[3]:
+            sub = entry[3][:: max(1, len(entry[3]) // 150)]
+            entry[4:] = [(entry[3], sub, sub.min(0), sub.max(0))]
+        return entry[4][1], entry[4][2], entry[4][3]
+
     for ln in lines:
+        b, b_lo, b_hi = sampled(ln)
         for mg in merged:
-            a, b = mg[3][:: max(1, len(mg[3]) // 150)], ln[3][:: max(1, len(ln[3]) // 150)]
+            a, a_lo, a_hi = sampled(mg)
             # The boxes' distance bounds the points' from below: no pairs when it is
-            # already too far to join.
-            box_gap = np.maximum(0.0, np.maximum(a.min(0) - b.max(0), b.min(0) - a.max(0)))
-            gap = (
-                float(np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1).min()))
-                if float(np.hypot(*box_gap)) < join
-                else join
-            )
+            # already too far to join. Only whether the nearest points come within
+            # ``join`` counts: a pair that does lies within ``join`` of the other's box
+            # on both axes, so the points outside it are left out first.
+            box_gap = np.maximum(0.0, np.maximum(a_lo - b_hi, b_lo - a_hi))
+            gap = join
+            if float(np.hypot(*box_gap)) < join:
+                na = a[((a > b_lo - join) & (a < b_hi + join)).all(1)]
+                nb = b[((b > a_lo - join) & (b < a_hi + join)).all(1)]
+                if len(na) and len(nb):
+                    gap = float(np.sqrt(((na[:, None, :] - nb[None, :, :]) ** 2).sum(-1).min()))
             if gap < join or all(
                 float(np.abs((q[3] - p[1]) @ np.array([-p[2][1], p[2][0]])).mean()) < tol
                 for p, q in ((mg, ln), (ln, mg))
@@ -497,10 +510,12 @@ def _two_lines(
         if not np.isfinite(cost[i, j]):
             break
         part = res[i] <= res[j]
+        fitted = None  # (part, ra, rb) of the last fit, reused below when it is final
         for _ in range(3):
             if part.sum() < 2 or (~part).sum() < 2:
                 break
             ra, rb = _line_res(pts, part), _line_res(pts, ~part)
+            fitted = (part, ra, rb)
             new = ra <= rb
             if (new == part).all():
                 break
@@ -512,7 +527,10 @@ def _two_lines(
         na, nb = int(part.sum()), int((~part).sum())
         if min(na, nb) < max(2, c.min_fruit_per_rachis):
             continue
-        ra, rb = _line_res(pts, part), _line_res(pts, ~part)
+        if fitted is not None and fitted[0] is part:
+            ra, rb = fitted[1], fitted[2]
+        else:
+            ra, rb = _line_res(pts, part), _line_res(pts, ~part)
         rms2 = float(np.sqrt(np.mean(np.where(part, ra, rb) ** 2)))
         apart = min(float(ra[~part].mean()), float(rb[part].mean()))
         if (
