@@ -315,21 +315,27 @@ def test_color_hard_copick_cut_point_after_leaf_lift(seed, limit_mm):
     assert a.evidence["peduncle_seen"] == (a.source != "stem_prior")
 
 
+def _bench_row_frame(seed: int):
+    """bench_perception and an easy row of three's first frame: (module, scene, obs, seg)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import bench_perception
+
+    scene = generate(seed, "easy", n_plants=3, plant_spacing=0.2)
+    data = scene.make_data()
+    cam = HeadCamera(scene.model, True, np.random.default_rng([seed, 1]))
+    obs = bench_perception._observe(cam, data, None)
+    seg, _ = cam.renderer.segmentation(data)
+    return bench_perception, scene, obs, seg
+
+
 def test_benchmark_true_groups_finds_each_truss_of_a_row_and_restores():
     # bench_perception --true-groups: the colour perceiver's fruit grouped by their true
     # truss (segmentation render), on a row of three whose two left trusses hang into
     # each other (easy seed 16: one in front of the other, their fruit interleaved).
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    import bench_perception
-
     import harvest_bt.perception.color as color_module
     import harvest_bt.perception.truss_groups as truss_groups
 
-    scene = generate(16, "easy", n_plants=3, plant_spacing=0.2)
-    data = scene.make_data()
-    cam = HeadCamera(scene.model, True, np.random.default_rng([16, 1]))
-    obs = bench_perception._observe(cam, data, None)
-    seg, _ = cam.renderer.segmentation(data)
+    bench_perception, scene, obs, seg = _bench_row_frame(16)
     ripe = [t for t in scene.manifest.trusses if t.ripeness == "ripe"]
     owner = bench_perception.fruit_owner(scene.model, ripe)
     index = bench_perception.truss_index(scene.model, scene.manifest.trusses, seg)
@@ -355,14 +361,7 @@ def test_find_trusses_label_image_and_benchmark_matching_by_pixels():
     # truth trusses by those pixels. Easy seed 32, row of three: the trusses of plants
     # 0 and 1 cross in the image, their boxes overlap by most of their area, and a
     # match by boxes gave each the other's detection.
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    import bench_perception
-
-    scene = generate(32, "easy", n_plants=3, plant_spacing=0.2)
-    data = scene.make_data()
-    cam = HeadCamera(scene.model, True, np.random.default_rng([32, 1]))
-    obs = bench_perception._observe(cam, data, None)
-    seg, _ = cam.renderer.segmentation(data)
+    bench_perception, scene, obs, seg = _bench_row_frame(32)
     ans = ColorPerceiver().find_trusses(obs)
     labels = ans.images["truss_labels_half"]
     assert labels.shape == (obs.rgb.shape[0] // 2, obs.rgb.shape[1] // 2)
